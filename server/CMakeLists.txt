@@ -1,0 +1,7 @@
+add_subdirectory(sim)
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/render/CMakeLists.txt)
+  add_subdirectory(render)
+endif()
+if(LANGGROUND_WITH_DDS AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/service/CMakeLists.txt)
+  add_subdirectory(service)
+endif()
