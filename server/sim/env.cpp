@@ -57,7 +57,23 @@ void Env::reset(uint64_t seed) {
   reset();
 }
 
+void Env::set_scenario_at_reset(std::shared_ptr<const Scenario> scenario) {
+  if (!scenario) throw std::invalid_argument("set_scenario_at_reset: scenario is null");
+  if (scenario->instructions(config_.split).empty())
+    throw std::invalid_argument(std::string("scenario '") + scenario->name + "' has no " +
+                                to_string(config_.split) + " instructions");
+  pending_scenario_ = std::move(scenario);
+}
+
+void Env::adopt_pending_scenario() {
+  if (!pending_scenario_) return;
+  scenario_ = std::move(pending_scenario_);
+  pending_scenario_.reset();
+  living_reward_ = std::isnan(config_.living_reward) ? scenario_->rewards.living : config_.living_reward;
+}
+
 void Env::reset() {
+  adopt_pending_scenario();
   const auto& list = scenario_->instructions(config_.split);
   const Layout& layout = scenario_->layout(config_.difficulty);
   const int ins_index = static_cast<int>(uniform_int(rng_, 0, static_cast<int64_t>(list.size()) - 1));
@@ -76,6 +92,7 @@ void Env::reset() {
 }
 
 void Env::reset_with_objects(const std::vector<int>& classes, int correct_slot, int instruction_index) {
+  adopt_pending_scenario();
   const Layout& layout = scenario_->layout(config_.difficulty);
   const auto& list = scenario_->instructions(config_.split);
   if (static_cast<int>(classes.size()) != layout.object_count)

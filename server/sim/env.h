@@ -63,6 +63,10 @@ class Env {
   const Scenario& scenario() const { return *scenario_; }
   const std::shared_ptr<const Scenario>& scenario_ptr() const { return scenario_; }
   const EnvConfig& config() const { return config_; }
+  // Switch to another version of the scenario at the next reset (a running episode keeps the
+  // version it started with). Throws std::invalid_argument if the new version cannot host this
+  // env's split (no instructions).
+  void set_scenario_at_reset(std::shared_ptr<const Scenario> scenario);
   const Instruction& instruction() const;
   bool done() const { return state_.terminated || state_.truncated; }
 
@@ -75,7 +79,10 @@ class Env {
   std::vector<int> draw_classes(const Instruction& ins, int correct_class);
   void rebuild_solids();
 
+  void adopt_pending_scenario();
+
   std::shared_ptr<const Scenario> scenario_;
+  std::shared_ptr<const Scenario> pending_scenario_;
   EnvConfig config_;
   std::mt19937_64 rng_;
   EpisodeState state_;

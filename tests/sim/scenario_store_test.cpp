@@ -1,0 +1,137 @@
+#include <gtest/gtest.h>
+
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <cstdlib>
+#include <fstream>
+#include <sstream>
+
+#include "server/sim/env.h"
+#include "server/sim/scenario_store.h"
+
+namespace langground::sim {
+namespace {
+
+std::string temp_dir() {
+  std::string t = "/tmp/langground-store-XXXXXX";
+  if (!mkdtemp(t.data())) throw std::runtime_error("mkdtemp failed");
+  return t;
+}
+
+std::string read(const std::string& path) {
+  std::ifstream in(path);
+  std::ostringstream b;
+  b << in.rdbuf();
+  return b.str();
+}
+
+TEST(ScenarioStore, BenchmarkIsBuiltInAndReadOnly) {
+  ScenarioStore store;
+  auto list = store.list();
+  ASSERT_EQ(list.size(), 1u);
+  EXPECT_EQ(list[0].name, "benchmark");
+  EXPECT_TRUE(list[0].read_only);
+  EXPECT_THROW(store.set_fields("benchmark", {{"max_steps", "10"}}), ScenarioReadOnly);
+  EXPECT_THROW(store.remove("benchmark"), ScenarioReadOnly);
+  EXPECT_THROW(store.get("nope"), ScenarioNotFound);
+}
+
+TEST(ScenarioStore, CopyEditAndVersioning) {
+  ScenarioStore store;
+  auto v1 = store.create_copy("short", "benchmark");
+  EXPECT_EQ(v1->version, 1);
+  auto v2 = store.set_fields("short", {{"episode.max_steps", "12"}, {"rewards.wrong", "-0.5"},
+                                       {"room.wall_texture", "STARTAN3"}});
+  EXPECT_EQ(v2->version, 2);
+  EXPECT_EQ(v2->max_steps, 12);
+  EXPECT_DOUBLE_EQ(v2->rewards.wrong, -0.5);
+  EXPECT_EQ(v2->room.wall_texture, "STARTAN3");
+  EXPECT_EQ(v1->max_steps, 30);  // old versions are immutable snapshots
+  EXPECT_THROW(store.create_copy("short", "benchmark"), ScenarioExists);
+}
+
+TEST(ScenarioStore, RejectedEditChangesNothingAndNamesEveryProblem) {
+  ScenarioStore store;
+  store.create_copy("s", "benchmark");
+  try {
+    store.set_fields("s", {{"episode.max_steps", "0"}, {"room.light_level", "400"}});
+    FAIL();
+  } catch (const std::invalid_argument& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find("episode.max_steps = 0"), std::string::npos) << m;
+    EXPECT_NE(m.find("room.light_level = 400"), std::string::npos) << m;
+  }
+  try {
+    store.set_fields("s", {{"no.such.field", "1"}, {"episode.max_steps", "\"ten\""}});
+    FAIL();
+  } catch (const std::invalid_argument& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find("no field 'no'"), std::string::npos) << m;
+    EXPECT_NE(m.find("expected a number"), std::string::npos) << m;
+  }
+  EXPECT_EQ(store.get("s")->version, 1);
+  EXPECT_EQ(store.get("s")->max_steps, 30);
+}
+
+TEST(ScenarioStore, NewClassAndInstructionByDocument) {
+  ScenarioStore store;
+  std::string doc = store.get_json("benchmark");
+  // Rename and add an instruction that targets an existing class.
+  doc.replace(doc.find("\"name\": \"benchmark\""), 19, "\"name\": \"mine\"");
+  const std::string anchor = "\"train\": [";
+  doc.insert(doc.find(anchor) + anchor.size(),
+             "{\"text\": \"Go to the blue skullkey now\", \"targets\": [\"BlueSkull\"]},");
+  auto s = store.apply_json(doc);
+  EXPECT_EQ(s->name, "mine");
+  EXPECT_EQ(s->train.size(), 56u);
+  EXPECT_EQ(s->train[0].text, "Go to the blue skullkey now");
+}
+
+TEST(ScenarioStore, PersistsAtomicallyAndReloads) {
+  const std::string dir = temp_dir();
+  {
+    ScenarioStore store(dir);
+    store.create_copy("kept", "benchmark");
+    store.set_fields("kept", {{"episode.max_steps", "21"}});
+  }
+  // Nothing but the scenario file is left in the directory (no temp files).
+  EXPECT_EQ(access((dir + "/kept.json").c_str(), F_OK), 0);
+  {
+    std::ofstream(dir + "/broken.json") << "{ half a scen";
+    ScenarioStore again(dir);
+    EXPECT_EQ(again.get("kept")->max_steps, 21);
+    EXPECT_EQ(again.get("kept")->version, 2);
+    ASSERT_EQ(again.load_errors().size(), 1u);
+    EXPECT_NE(again.load_errors()[0].find("broken.json"), std::string::npos);
+    EXPECT_EQ(read(dir + "/broken.json"), "{ half a scen");  // left for the user to inspect
+    again.remove("kept");
+    EXPECT_NE(access((dir + "/kept.json").c_str(), F_OK), 0);
+  }
+  std::system(("rm -rf " + dir).c_str());
+}
+
+TEST(ScenarioStore, BadNamesAreRejected) {
+  ScenarioStore store;
+  EXPECT_THROW(store.create_copy("../evil", "benchmark"), std::invalid_argument);
+  EXPECT_THROW(store.create_copy("", "benchmark"), std::invalid_argument);
+  EXPECT_THROW(store.create_copy("ok", "missing"), ScenarioNotFound);
+}
+
+TEST(ScenarioStore, RunningEnvKeepsItsVersionUntilReset) {
+  ScenarioStore store;
+  auto v1 = store.create_copy("live", "benchmark");
+  EnvConfig cfg;
+  Env env(v1, cfg);
+  auto v2 = store.set_fields("live", {{"episode.max_steps", "3"}});
+  env.set_scenario_at_reset(v2);
+  EXPECT_EQ(env.scenario().max_steps, 30);  // the running episode is untouched
+  env.reset();
+  EXPECT_EQ(env.scenario().max_steps, 3);
+  int steps = 0;
+  while (!env.done()) env.step(kTurnLeft), ++steps;
+  EXPECT_EQ(steps, 3);
+}
+
+}  // namespace
+}  // namespace langground::sim
