@@ -1,0 +1,121 @@
+#include <gtest/gtest.h>
+
+#include <cstdlib>
+#include <torch/torch.h>
+
+#include "scripted_env.h"
+#include "trainer/policy/a3c.h"
+#include "trainer/policy/evaluate.h"
+
+namespace langground::trainer {
+namespace {
+
+constexpr int kFrame = 64;
+
+PolicyBundle fresh_bundle(uint64_t seed) {
+  torch::manual_seed(seed);
+  PolicyBundle b;
+  b.vocab = Vocabulary::from_instructions(testing::ScriptedEnvBatch::instructions());
+  PolicyConfig pc;
+  pc.encoder = "conv";
+  pc.vocab_size = b.vocab.size();
+  pc.frame_height = pc.frame_width = kFrame;
+  pc.hidden = 64;
+  pc.gru_dim = 32;
+  b.net = make_policy(pc);
+  return b;
+}
+
+A3CConfig small_config(int updates, const std::string& out_dir) {
+  A3CConfig c;
+  c.workers = 1;
+  c.envs_per_worker = 8;
+  c.rollout = 4;
+  c.total_steps = static_cast<int64_t>(updates) * c.rollout * c.envs_per_worker;
+  c.segment_updates = 5;
+  c.threads_per_worker = 1;  // tiny ops: more threads only add OpenMP hand-offs
+  c.seed = 3;
+  c.quiet = true;
+  c.out_dir = out_dir;
+  return c;
+}
+
+EnvBatchFactory scripted_envs() {
+  return [](int) { return std::make_unique<testing::ScriptedEnvBatch>(8, kFrame); };
+}
+
+double greedy_accuracy(PolicyBundle& b) {
+  testing::ScriptedEnvBatch envs(8, kFrame);
+  auto policy = greedy_policy(*b.net, b.vocab, nullptr, envs.size());
+  return run_episodes(envs, 240, 99, policy).accuracy;
+}
+
+std::string temp_dir() {
+  std::string t = "/tmp/langground-a3c-XXXXXX";
+  if (!mkdtemp(t.data())) throw std::runtime_error("mkdtemp");
+  return t;
+}
+
+TEST(A3C, TrainingStepsImproveATinyPolicyOnAScriptedTask) {
+  PolicyBundle b = fresh_bundle(1);
+  const double before = greedy_accuracy(b);
+  A3CConfig cfg = small_config(120, "");
+  cfg.lr = 3e-3;
+  A3CTrainer trainer(cfg, b, nullptr);
+  TrainCounters c = trainer.train(scripted_envs());
+  EXPECT_EQ(c.updates, 120);
+  EXPECT_EQ(c.env_steps, 120 * 4 * 8);
+  EXPECT_EQ(c.episodes, 120 * 4 * 8);  // one-step episodes
+  PolicyBundle trained = trainer.bundle();
+  const double after = greedy_accuracy(trained);
+  EXPECT_LT(before, 0.7);
+  EXPECT_GT(after, 0.9) << "before " << before;
+}
+
+TEST(A3C, ResumedRunEqualsAnUninterruptedOne) {
+  const std::string a_dir = temp_dir(), b_dir = temp_dir();
+  {
+    A3CTrainer uninterrupted(small_config(10, a_dir), fresh_bundle(2), nullptr);
+    uninterrupted.train(scripted_envs());
+  }
+  {
+    A3CTrainer first_half(small_config(5, b_dir), fresh_bundle(2), nullptr);
+    first_half.train(scripted_envs());
+  }
+  A3CTrainer second_half(small_config(10, b_dir), fresh_bundle(77), nullptr);  // weights come from the checkpoint
+  TrainCounters c = second_half.train(scripted_envs());
+  EXPECT_EQ(c.updates, 10);
+  PolicyBundle a = load_policy_checkpoint(a_dir + "/policy.pt");
+  PolicyBundle b = load_policy_checkpoint(b_dir + "/policy.pt");
+  auto pa = a.net->parameters(), pb = b.net->parameters();
+  ASSERT_EQ(pa.size(), pb.size());
+  for (size_t i = 0; i < pa.size(); ++i) EXPECT_TRUE(torch::equal(pa[i], pb[i])) << "parameter " << i;
+  EXPECT_EQ(a.counters.env_steps, b.counters.env_steps);
+  std::system(("rm -rf " + a_dir + " " + b_dir).c_str());
+}
+
+TEST(A3C, BadCheckpointsAndConfigsGiveClearErrors) {
+  try {
+    load_policy_checkpoint("/nonexistent/policy.pt");
+    FAIL();
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("/nonexistent/policy.pt"), std::string::npos);
+  }
+  const std::string dir = temp_dir();
+  std::FILE* f = std::fopen((dir + "/policy.pt").c_str(), "w");
+  std::fputs("not a checkpoint", f);
+  std::fclose(f);
+  EXPECT_THROW(load_policy_checkpoint(dir + "/policy.pt"), std::runtime_error);
+  A3CConfig bad = small_config(1, "");
+  bad.gamma = 1.5;
+  EXPECT_THROW(A3CTrainer(bad, fresh_bundle(1), nullptr), std::invalid_argument);
+  PolicyBundle latent = fresh_bundle(1);
+  PolicyConfig pc = latent.net->config();
+  pc.encoder = "draw";
+  latent.net = make_policy(pc);
+  EXPECT_THROW(A3CTrainer(small_config(1, ""), latent, nullptr), std::invalid_argument);  // no encoder
+  std::system(("rm -rf " + dir).c_str());
+}
+
+}  // namespace
+}  // namespace langground::trainer

@@ -1,0 +1,71 @@
+#include <gtest/gtest.h>
+
+#include <map>
+#include <torch/torch.h>
+
+#include "trainer/policy/policy_net.h"
+
+namespace langground::trainer {
+namespace {
+
+PolicyConfig config(const std::string& encoder) {
+  PolicyConfig c;
+  c.encoder = encoder;
+  c.vocab_size = 12;
+  return c;
+}
+
+TEST(PolicyNet, GatedAttentionOnTheLatentHasThePapersShapes) {
+  auto net = make_policy(config("draw"));
+  auto tokens = torch::tensor({{1, 2, 3, 0}, {4, 5, 6, 7}}, torch::kInt64);
+  auto lengths = torch::tensor({3, 4}, torch::kInt64);
+  auto ins = net->embed_instructions(tokens, lengths);
+  EXPECT_EQ(ins.sizes(), (std::vector<int64_t>{2, 256}));
+  auto out = net->step(torch::randn({2, 500}), ins, torch::zeros({2}, torch::kInt64), net->initial_state(2));
+  EXPECT_EQ(out.logits.sizes(), (std::vector<int64_t>{2, 3}));
+  EXPECT_EQ(out.value.sizes(), (std::vector<int64_t>{2}));
+  EXPECT_EQ(out.next.h.sizes(), (std::vector<int64_t>{2, 256}));
+  // The gate is sized to the latent: 256 -> 500.
+  bool found = false;
+  for (const auto& p : net->named_parameters())
+    if (p.key() == "gate.weight") {
+      EXPECT_EQ(p.value().sizes(), (std::vector<int64_t>{500, 256}));
+      found = true;
+    }
+  EXPECT_TRUE(found);
+}
+
+TEST(PolicyNet, ConvBaselineFlattensTo8704AtThePapersFrameSize) {
+  auto net = make_policy(config("conv"));
+  std::map<std::string, std::vector<int64_t>> shapes;
+  for (const auto& p : net->named_parameters()) shapes[p.key()] = p.value().sizes().vec();
+  EXPECT_EQ(shapes["fuse.weight"], (std::vector<int64_t>{256, 8704}));
+  EXPECT_EQ(shapes["gate.weight"], (std::vector<int64_t>{64, 256}));
+  EXPECT_EQ(shapes["actor.weight"], (std::vector<int64_t>{3, 288}));
+  EXPECT_EQ(shapes["time.weight"], (std::vector<int64_t>{31, 32}));
+  auto ins = net->embed_instructions(torch::tensor({{1, 2}}, torch::kInt64), torch::tensor({2}, torch::kInt64));
+  auto out = net->step(torch::rand({1, 3, 168, 300}), ins, torch::tensor({5}, torch::kInt64), net->initial_state(1));
+  EXPECT_EQ(out.logits.sizes(), (std::vector<int64_t>{1, 3}));
+}
+
+TEST(PolicyNet, InstructionEmbeddingIgnoresPadding) {
+  auto net = make_policy(config("vae"));
+  auto a = net->embed_instructions(torch::tensor({{3, 4, 0, 0}}, torch::kInt64), torch::tensor({2}, torch::kInt64));
+  auto b = net->embed_instructions(torch::tensor({{3, 4}}, torch::kInt64), torch::tensor({2}, torch::kInt64));
+  EXPECT_TRUE(torch::allclose(a, b, 1e-5, 1e-6)) << (a - b).abs().max().item<float>();
+}
+
+TEST(PolicyNet, BadConfigNamesTheField) {
+  PolicyConfig c = config("transformer");
+  try {
+    make_policy(c);
+    FAIL();
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("encoder = transformer"), std::string::npos);
+  }
+  PolicyConfig round = PolicyConfig::from_json(config("conv").to_json());
+  EXPECT_EQ(round.to_json(), config("conv").to_json());
+}
+
+}  // namespace
+}  // namespace langground::trainer

@@ -1,0 +1,455 @@
+#include "trainer/policy/a3c.h"
+
+#include <sys/stat.h>
+
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <deque>
+#include <exception>
+#include <fstream>
+#include <mutex>
+#include <nlohmann/json.hpp>
+#include <thread>
+#include <torch/torch.h>
+
+#include "trainer/encoder.h"
+#include "trainer/policy/gae.h"
+#include "trainer/policy/observation.h"
+
+namespace langground::trainer {
+
+using nlohmann::json;
+
+void A3CConfig::validate() const {
+  auto bad = [](const std::string& f, double v, const std::string& rule) {
+    throw std::invalid_argument("A3C config: " + f + " = " + std::to_string(v) + ": " + rule);
+  };
+  if (workers < 1 || workers > 64) bad("workers", workers, "must be in [1, 64]");
+  if (envs_per_worker < 1 || envs_per_worker > 1024) bad("envs_per_worker", envs_per_worker, "must be in [1, 1024]");
+  if (rollout < 1 || rollout > 1000) bad("rollout", rollout, "must be in [1, 1000]");
+  if (!(gamma > 0 && gamma <= 1)) bad("gamma", gamma, "must be in (0, 1]");
+  if (!(tau >= 0 && tau <= 1)) bad("tau", tau, "must be in [0, 1]");
+  if (!(entropy_coef >= 0)) bad("entropy_coef", entropy_coef, "must be >= 0");
+  if (!(value_coef >= 0)) bad("value_coef", value_coef, "must be >= 0");
+  if (!(grad_clip > 0)) bad("grad_clip", grad_clip, "must be > 0");
+  if (!(lr > 0 && lr < 1)) bad("lr", lr, "must be in (0, 1)");
+  if (optimizer != "adam" && optimizer != "sgd")
+    throw std::invalid_argument("A3C config: optimizer = " + optimizer + ": expected adam or sgd");
+  if (total_steps < 1) bad("total_steps", static_cast<double>(total_steps), "must be >= 1");
+  if (segment_updates < 1) bad("segment_updates", static_cast<double>(segment_updates), "must be >= 1");
+}
+
+namespace {
+
+uint64_t mix_seed(uint64_t seed, uint64_t a, uint64_t b) {
+  // splitmix64 over the three values: distinct, well-spread streams per (worker, segment).
+  uint64_t z = seed ^ (a * 0x9E3779B97F4A7C15ull) ^ (b * 0xBF58476D1CE4E5B9ull);
+  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
+  z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
+  return z ^ (z >> 31);
+}
+
+at::Tensor json_to_tensor(const json& j) {
+  const std::string s = j.dump();
+  auto t = torch::empty({static_cast<int64_t>(s.size())}, torch::kUInt8);
+  std::memcpy(t.data_ptr<uint8_t>(), s.data(), s.size());
+  return t;
+}
+
+json tensor_to_json(const at::Tensor& t) {
+  auto c = t.contiguous();
+  return json::parse(std::string(reinterpret_cast<const char*>(c.data_ptr<uint8_t>()), c.numel()));
+}
+
+json counters_json(const TrainCounters& c) {
+  return {{"env_steps", c.env_steps}, {"updates", c.updates}, {"episodes", c.episodes},
+          {"successes", c.successes}, {"wall_seconds", c.wall_seconds}};
+}
+
+TrainCounters counters_from(const json& j) {
+  TrainCounters c;
+  c.env_steps = j.at("env_steps").get<int64_t>();
+  c.updates = j.at("updates").get<int64_t>();
+  c.episodes = j.at("episodes").get<int64_t>();
+  c.successes = j.at("successes").get<int64_t>();
+  c.wall_seconds = j.at("wall_seconds").get<double>();
+  return c;
+}
+
+void save_archive(const std::string& path, const PolicyBundle& b, torch::optim::Optimizer* opt,
+                  const std::string& opt_kind, const std::vector<int64_t>& worker_updates) {
+  torch::serialize::OutputArchive ar, policy_ar;
+  b.net->save(policy_ar);
+  ar.write("policy", policy_ar);
+  if (opt) {
+    torch::serialize::OutputArchive opt_ar;
+    opt->save(opt_ar);
+    ar.write("optimizer", opt_ar);
+  }
+  json meta = {{"format", "langground-policy-1"},
+               {"policy_config", json::parse(b.net->config().to_json())},
+               {"vocab", b.vocab.words()},
+               {"encoder_checkpoint", b.encoder_checkpoint},
+               {"counters", counters_json(b.counters)},
+               {"optimizer", opt ? opt_kind : ""},
+               {"worker_updates", worker_updates}};
+  ar.write("meta", json_to_tensor(meta));
+  const std::string tmp = path + ".tmp";
+  ar.save_to(tmp);
+  if (std::rename(tmp.c_str(), path.c_str()) != 0)
+    throw std::runtime_error("cannot move checkpoint into place at '" + path + "'");
+}
+
+struct LoadedArchive {
+  PolicyBundle bundle;
+  std::string optimizer_kind;
+  std::vector<int64_t> worker_updates;
+  std::unique_ptr<torch::serialize::InputArchive> archive;
+};
+
+LoadedArchive load_archive(const std::string& path) {
+  struct stat st;
+  if (::stat(path.c_str(), &st) != 0) throw std::runtime_error("policy checkpoint '" + path + "' does not exist");
+  LoadedArchive out;
+  out.archive = std::make_unique<torch::serialize::InputArchive>();
+  try {
+    out.archive->load_from(path);
+    at::Tensor meta_t;
+    out.archive->read("meta", meta_t);
+    json meta = tensor_to_json(meta_t);
+    if (meta.at("format") != "langground-policy-1") throw std::runtime_error("unknown format");
+    PolicyConfig cfg = PolicyConfig::from_json(meta.at("policy_config").dump());
+    out.bundle.vocab = Vocabulary::from_words(meta.at("vocab").get<std::vector<std::string>>());
+    out.bundle.encoder_checkpoint = meta.at("encoder_checkpoint").get<std::string>();
+    out.bundle.counters = counters_from(meta.at("counters"));
+    out.optimizer_kind = meta.at("optimizer").get<std::string>();
+    out.worker_updates = meta.at("worker_updates").get<std::vector<int64_t>>();
+    out.bundle.net = make_policy(cfg);
+    torch::serialize::InputArchive policy_ar;
+    out.archive->read("policy", policy_ar);
+    out.bundle.net->load(policy_ar);
+  } catch (const std::exception& e) {
+    throw std::runtime_error("cannot load policy checkpoint '" + path + "': " + e.what());
+  }
+  return out;
+}
+
+struct EpisodeRecord {
+  double reward;
+  bool success;
+};
+
+}  // namespace
+
+void save_policy_checkpoint(const std::string& path, const PolicyBundle& bundle, const void* optimizer,
+                            const std::string& optimizer_kind) {
+  save_archive(path, bundle, static_cast<torch::optim::Optimizer*>(const_cast<void*>(optimizer)),
+               optimizer_kind, {});
+}
+
+PolicyBundle load_policy_checkpoint(const std::string& path) { return load_archive(path).bundle; }
+
+struct A3CTrainer::Impl {
+  A3CConfig cfg;
+  PolicyBundle bundle;
+  std::shared_ptr<const Encoder> encoder;
+  std::unique_ptr<torch::optim::Optimizer> opt;
+  std::mutex mu;  // shared gradients, the optimizer step, counters, the log
+  std::atomic<int64_t> env_steps{0};
+  std::atomic<bool> stop{false};
+  std::vector<int64_t> worker_updates;
+  std::deque<EpisodeRecord> recent;  // last kRecent finished episodes
+  static constexpr size_t kRecent = 200;
+  std::chrono::steady_clock::time_point started;
+  double wall_before = 0;
+  std::exception_ptr failure;
+
+  std::string path(const std::string& name) const { return cfg.out_dir + "/" + name; }
+
+  void make_optimizer() {
+    auto params = bundle.net->parameters();
+    for (auto& p : params) p.mutable_grad() = torch::zeros_like(p);
+    if (cfg.optimizer == "adam") {
+      opt = std::make_unique<torch::optim::Adam>(params, torch::optim::AdamOptions(cfg.lr));
+      // Materialise Adam's state before workers start (its lazy creation is not thread-safe):
+      // with zero gradients the step moves nothing but allocates the moments.
+      opt->step();
+    } else {
+      opt = std::make_unique<torch::optim::SGD>(params, torch::optim::SGDOptions(cfg.lr));
+    }
+  }
+
+  double wall() const {
+    return wall_before + std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+  }
+
+  void checkpoint_locked() {
+    if (cfg.out_dir.empty()) return;
+    bundle.counters.env_steps = env_steps.load();
+    bundle.counters.wall_seconds = wall();
+    save_archive(path("policy.pt"), bundle, opt.get(), cfg.optimizer, worker_updates);
+  }
+
+  void run_worker(int w, EnvBatch& envs);
+};
+
+A3CTrainer::A3CTrainer(const A3CConfig& config, PolicyBundle bundle, std::shared_ptr<const Encoder> encoder)
+    : impl_(std::make_unique<Impl>()) {
+  config.validate();
+  impl_->cfg = config;
+  impl_->bundle = std::move(bundle);
+  impl_->encoder = std::move(encoder);
+  if (!impl_->bundle.net) throw std::invalid_argument("A3CTrainer: no policy network");
+  if (impl_->bundle.net->config().uses_latent() && !impl_->encoder)
+    throw std::invalid_argument("A3CTrainer: the " + impl_->bundle.net->config().encoder +
+                                " policy needs a representation checkpoint (--encoder-ckpt)");
+}
+
+A3CTrainer::~A3CTrainer() = default;
+const PolicyBundle& A3CTrainer::bundle() const { return impl_->bundle; }
+
+void A3CTrainer::Impl::run_worker(int w, EnvBatch& envs) {
+  at::globalContext().setFlushDenormal(true);
+  const int cores = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  torch::set_num_threads(cfg.threads_per_worker > 0 ? cfg.threads_per_worker : std::max(1, cores / cfg.workers));
+  const PolicyConfig& pc = bundle.net->config();
+  auto local = make_policy(pc);
+  auto shared_params = bundle.net->parameters();
+  auto local_params = local->parameters();
+  InstructionTable table(&bundle.vocab);
+  const int64_t E = static_cast<int64_t>(envs.size());
+  const int T = cfg.rollout;
+
+  std::vector<float> rewards(T * E), values(T * E), returns(T * E), advantages(T * E);
+  std::vector<uint8_t> dones(T * E);
+  std::vector<int> actions(E);
+  std::vector<double> episode_return(E, 0.0);
+  std::vector<EpisodeRecord> finished;
+  const std::vector<StepResult>* obs = nullptr;
+  RecurrentState state;
+  at::Generator gen = at::detail::createCPUGenerator(0);
+  int64_t segment = -1;
+
+  while (!stop.load()) {
+    const int64_t my_updates = worker_updates[w];
+    if (my_updates / cfg.segment_updates != segment) {  // a new segment: reseed everything
+      segment = my_updates / cfg.segment_updates;
+      if (my_updates > 0 && my_updates % cfg.segment_updates == 0) {
+        std::lock_guard<std::mutex> lock(mu);
+        checkpoint_locked();
+      }
+      obs = &envs.reset(mix_seed(cfg.seed, w + 1, static_cast<uint64_t>(segment)));
+      gen = at::detail::createCPUGenerator(mix_seed(cfg.seed, w + 101, static_cast<uint64_t>(segment)));
+      state = local->initial_state(E);
+      std::fill(episode_return.begin(), episode_return.end(), 0.0);
+      // Row order changes the GRU's batched arithmetic in the last bits: rebuild the table so a
+      // resumed segment sees the same rows in the same order.
+      table = InstructionTable(&bundle.vocab);
+    }
+    if (env_steps.load() >= cfg.total_steps) break;
+
+    copy_parameters(*local, *bundle.net);  // unlocked reads of the shared weights are safe
+    local->zero_grad();
+    auto id_of = [&](const std::vector<StepResult>& batch) {
+      auto ids = torch::empty({E}, torch::kInt64);
+      auto steps = torch::empty({E}, torch::kInt64);
+      for (int64_t e = 0; e < E; ++e) {
+        ids[e] = table.id(batch[e].observation.instruction);
+        steps[e] = static_cast<int64_t>(batch[e].observation.step);
+      }
+      return std::make_pair(ids, steps);
+    };
+    auto [ids, steps] = id_of(*obs);
+    at::Tensor ins_all = local->embed_instructions(table.tokens(), table.lengths());
+    std::vector<at::Tensor> logp_taken, entropies, value_t;
+    finished.clear();
+    for (int t = 0; t < T; ++t) {
+      if (ins_all.size(0) < table.size()) ins_all = local->embed_instructions(table.tokens(), table.lengths());
+      at::Tensor feats = policy_features(*obs, encoder.get());
+      PolicyStep out = local->step(feats, ins_all.index_select(0, ids), steps, state);
+      at::Tensor logp = torch::log_softmax(out.logits, 1);
+      at::Tensor probs = logp.exp();
+      entropies.push_back(-(probs * logp).sum(1));
+      at::Tensor a = torch::multinomial(probs.detach(), 1, false, gen);
+      logp_taken.push_back(logp.gather(1, a).squeeze(1));
+      value_t.push_back(out.value);
+      auto acc = a.accessor<int64_t, 2>();
+      for (int64_t e = 0; e < E; ++e) actions[e] = static_cast<int>(acc[e][0]);
+      obs = &envs.step(actions);
+      auto mask = torch::ones({E, 1});
+      for (int64_t e = 0; e < E; ++e) {
+        const StepResult& r = (*obs)[e];
+        rewards[t * E + e] = static_cast<float>(r.reward);
+        dones[t * E + e] = r.done();
+        episode_return[e] += r.reward;
+        if (r.done()) {
+          mask[e][0] = 0.0f;
+          finished.push_back({episode_return[e], r.info.success});
+          episode_return[e] = 0.0;
+        }
+      }
+      state = {out.next.h * mask, out.next.c * mask};
+      std::tie(ids, steps) = id_of(*obs);
+    }
+    // Bootstrap from the value of the state after the rollout.
+    at::Tensor bootstrap;
+    {
+      torch::NoGradGuard ng;
+      if (ins_all.size(0) < table.size()) ins_all = local->embed_instructions(table.tokens(), table.lengths());
+      bootstrap = local->step(policy_features(*obs, encoder.get()), ins_all.index_select(0, ids), steps, state).value;
+    }
+    at::Tensor V = torch::stack(value_t);  // [T, E]
+    {
+      auto vd = V.detach().contiguous();
+      std::memcpy(values.data(), vd.data_ptr<float>(), sizeof(float) * T * E);
+    }
+    auto boot = bootstrap.contiguous();
+    for (int64_t e = 0; e < E; ++e)
+      compute_gae(rewards.data() + e, values.data() + e, dones.data() + e, T, E, boot.data_ptr<float>()[e],
+                  static_cast<float>(cfg.gamma), static_cast<float>(cfg.tau), returns.data() + e,
+                  advantages.data() + e);
+    at::Tensor R = torch::from_blob(returns.data(), {T, E}).clone();
+    at::Tensor A = torch::from_blob(advantages.data(), {T, E}).clone();
+    at::Tensor policy_loss = -(torch::stack(logp_taken) * A).sum() - cfg.entropy_coef * torch::stack(entropies).sum();
+    at::Tensor value_loss = 0.5 * (R - V).pow(2).sum();
+    at::Tensor loss = (policy_loss + cfg.value_coef * value_loss) / static_cast<double>(E);
+    loss.backward();
+    torch::nn::utils::clip_grad_norm_(local_params, cfg.grad_clip);
+    state = {state.h.detach(), state.c.detach()};  // truncated backpropagation through time
+
+    std::lock_guard<std::mutex> lock(mu);
+    for (size_t i = 0; i < shared_params.size(); ++i) {
+      if (local_params[i].grad().defined()) shared_params[i].mutable_grad().copy_(local_params[i].grad());
+      else shared_params[i].mutable_grad().zero_();
+    }
+    opt->step();
+    ++worker_updates[w];
+    ++bundle.counters.updates;
+    env_steps += T * E;
+    for (const EpisodeRecord& r : finished) {
+      ++bundle.counters.episodes;
+      bundle.counters.successes += r.success;
+      recent.push_back(r);
+      if (recent.size() > kRecent) recent.pop_front();
+    }
+  }
+}
+
+TrainCounters A3CTrainer::train(const EnvBatchFactory& make_envs) {
+  Impl& m = *impl_;
+  const A3CConfig& cfg = m.cfg;
+  m.worker_updates.assign(cfg.workers, 0);
+  m.make_optimizer();
+  if (!cfg.out_dir.empty()) {
+    ::mkdir(cfg.out_dir.c_str(), 0755);
+    struct stat st;
+    if (::stat(m.path("policy.pt").c_str(), &st) == 0) {  // resume
+      LoadedArchive prev = load_archive(m.path("policy.pt"));
+      if (prev.bundle.net->config().to_json() != m.bundle.net->config().to_json())
+        throw std::runtime_error("cannot resume from '" + m.path("policy.pt") +
+                                 "': it holds a different policy (" + prev.bundle.net->config().to_json() + ")");
+      copy_parameters(*m.bundle.net, *prev.bundle.net);
+      m.bundle.counters = prev.bundle.counters;
+      if (prev.optimizer_kind == cfg.optimizer) {
+        torch::serialize::InputArchive opt_ar;
+        prev.archive->read("optimizer", opt_ar);
+        m.opt->load(opt_ar);
+      }
+      if (static_cast<int>(prev.worker_updates.size()) == cfg.workers) m.worker_updates = prev.worker_updates;
+      if (!cfg.quiet)
+        std::printf("resuming from %s at %lld env steps\n", m.path("policy.pt").c_str(),
+                    static_cast<long long>(m.bundle.counters.env_steps));
+    }
+    std::ofstream(m.path("config.json")) << json{{"a3c", {{"workers", cfg.workers}, {"envs_per_worker", cfg.envs_per_worker},
+                                                           {"rollout", cfg.rollout}, {"gamma", cfg.gamma}, {"tau", cfg.tau},
+                                                           {"entropy_coef", cfg.entropy_coef}, {"value_coef", cfg.value_coef},
+                                                           {"grad_clip", cfg.grad_clip}, {"optimizer", cfg.optimizer},
+                                                           {"lr", cfg.lr}, {"total_steps", cfg.total_steps}, {"seed", cfg.seed},
+                                                           {"segment_updates", cfg.segment_updates}}},
+                                                  {"policy", json::parse(m.bundle.net->config().to_json())},
+                                                  {"encoder_checkpoint", m.bundle.encoder_checkpoint}}
+                                                 .dump(1)
+                                          << "\n";
+  }
+  m.env_steps = m.bundle.counters.env_steps;
+  m.wall_before = m.bundle.counters.wall_seconds;
+  m.started = std::chrono::steady_clock::now();
+
+  std::vector<std::unique_ptr<EnvBatch>> batches;
+  for (int w = 0; w < cfg.workers; ++w) batches.push_back(make_envs(w));
+  std::FILE* log = nullptr;
+  if (!cfg.out_dir.empty()) {
+    const bool fresh = m.bundle.counters.env_steps == 0;
+    log = std::fopen(m.path("train_log.csv").c_str(), fresh ? "w" : "a");
+    if (log && fresh) std::fprintf(log, "wall_s,env_steps,updates,episodes,mean_reward,train_accuracy,steps_per_s\n");
+  }
+  std::vector<std::thread> threads;
+  for (int w = 0; w < cfg.workers; ++w)
+    threads.emplace_back([&, w] {
+      try {
+        m.run_worker(w, *batches[w]);
+      } catch (...) {
+        std::lock_guard<std::mutex> lock(m.mu);
+        if (!m.failure) m.failure = std::current_exception();
+        m.stop = true;
+      }
+    });
+  // Progress: a line to stdout and a row to the CSV every log_every_s, until the workers finish.
+  int64_t last_steps = m.env_steps.load();
+  double last_wall = m.wall();
+  auto report = [&](bool final_row) {
+    std::lock_guard<std::mutex> lock(m.mu);
+    double reward = 0, acc = 0;
+    for (const EpisodeRecord& r : m.recent) reward += r.reward, acc += r.success;
+    if (!m.recent.empty()) reward /= m.recent.size(), acc /= m.recent.size();
+    const double now = m.wall();
+    const int64_t steps = m.env_steps.load();
+    const double rate = (steps - last_steps) / std::max(1e-9, now - last_wall);
+    last_steps = steps;
+    last_wall = now;
+    if (log) {
+      std::fprintf(log, "%.2f,%lld,%lld,%lld,%.4f,%.4f,%.1f\n", now, static_cast<long long>(steps),
+                   static_cast<long long>(m.bundle.counters.updates), static_cast<long long>(m.bundle.counters.episodes),
+                   reward, acc, rate);
+      std::fflush(log);
+    }
+    if (!cfg.quiet) {
+      const double eta = rate > 0 ? (cfg.total_steps - steps) / rate : 0;
+      std::printf("%s%lld/%lld env steps | %.0f steps/s | %lld episodes | last %zu: reward %.3f, success %.2f | ETA %.0fs\n",
+                  final_row ? "done: " : "", static_cast<long long>(steps), static_cast<long long>(cfg.total_steps), rate,
+                  static_cast<long long>(m.bundle.counters.episodes), m.recent.size(), reward, acc, std::max(0.0, eta));
+      std::fflush(stdout);
+    }
+  };
+  std::atomic<bool> workers_done{false};
+  std::thread reporter([&] {
+    auto next = std::chrono::steady_clock::now() + std::chrono::duration<double>(cfg.log_every_s);
+    while (!workers_done.load()) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(50));
+      if (std::chrono::steady_clock::now() >= next) {
+        report(false);
+        next += std::chrono::duration<double>(cfg.log_every_s);
+      }
+    }
+  });
+  for (auto& t : threads) t.join();
+  workers_done = true;
+  reporter.join();
+  if (m.failure) {
+    if (log) std::fclose(log);
+    std::rethrow_exception(m.failure);
+  }
+  report(true);
+  if (log) std::fclose(log);
+  {
+    std::lock_guard<std::mutex> lock(m.mu);
+    m.checkpoint_locked();
+  }
+  m.bundle.counters.env_steps = m.env_steps.load();
+  m.bundle.counters.wall_seconds = m.wall();
+  return m.bundle.counters;
+}
+
+}  // namespace langground::trainer

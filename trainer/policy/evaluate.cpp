@@ -1,0 +1,163 @@
+#include "trainer/policy/evaluate.h"
+
+#include <cmath>
+#include <nlohmann/json.hpp>
+#include <opencv2/imgproc.hpp>
+#include <opencv2/videoio.hpp>
+#include <stdexcept>
+#include <torch/torch.h>
+
+#include "trainer/encoder.h"
+#include "trainer/policy/observation.h"
+#include "trainer/policy/policy_net.h"
+
+namespace langground::trainer {
+
+void wilson_interval(int k, int n, double* low, double* high) {
+  if (n <= 0) {
+    *low = 0;
+    *high = 1;
+    return;
+  }
+  const double z = 1.959963984540054, p = static_cast<double>(k) / n;
+  const double denom = 1 + z * z / n;
+  const double centre = (p + z * z / (2.0 * n)) / denom;
+  const double half = z * std::sqrt(p * (1 - p) / n + z * z / (4.0 * n * n)) / denom;
+  *low = std::max(0.0, centre - half);
+  *high = std::min(1.0, centre + half);
+}
+
+std::string EvalResult::to_json() const {
+  nlohmann::json per = nlohmann::json::object();
+  for (const auto& [text, s] : per_instruction)
+    per[text] = {{"episodes", s.episodes}, {"successes", s.successes},
+                 {"accuracy", s.episodes ? static_cast<double>(s.successes) / s.episodes : 0.0}};
+  return nlohmann::json{{"episodes", episodes}, {"successes", successes}, {"accuracy", accuracy},
+                        {"ci95", {ci_low, ci_high}}, {"mean_reward", mean_reward},
+                        {"mean_steps", mean_steps}, {"per_instruction", per}}
+      .dump(1);
+}
+
+EvalResult run_episodes(EnvBatch& envs, int episodes, uint64_t seed, const ActionChooser& choose,
+                        const StepRecorder& record) {
+  if (episodes < 1) throw std::invalid_argument("evaluation needs at least 1 episode, got " + std::to_string(episodes));
+  const size_t n = envs.size();
+  std::vector<int> quota(n, episodes / static_cast<int>(n));
+  for (size_t e = 0; e < static_cast<size_t>(episodes) % n; ++e) ++quota[e];
+  std::vector<int> done_count(n, 0);
+  std::vector<double> ret(n, 0.0);
+  std::vector<int> length(n, 0);
+  std::vector<int> actions(n, 0);
+  EvalResult r;
+  double reward_sum = 0, step_sum = 0;
+  std::vector<StepResult> before;
+  const std::vector<StepResult>* obs = &envs.reset(seed);
+  while (r.episodes < episodes) {
+    choose(*obs, actions);
+    if (record) before = *obs;
+    std::vector<std::string> instructions(n);
+    for (size_t e = 0; e < n; ++e) instructions[e] = (*obs)[e].observation.instruction;
+    obs = &envs.step(actions);
+    if (record) record(before[0], actions[0], (*obs)[0]);
+    for (size_t e = 0; e < n; ++e) {
+      const StepResult& s = (*obs)[e];
+      if (done_count[e] >= quota[e]) continue;  // this env has run its share
+      ret[e] += s.reward;
+      ++length[e];
+      if (!s.done()) continue;
+      InstructionScore& score = r.per_instruction[instructions[e]];
+      ++score.episodes;
+      score.successes += s.info.success;
+      ++r.episodes;
+      r.successes += s.info.success;
+      reward_sum += ret[e];
+      step_sum += length[e];
+      ret[e] = 0;
+      length[e] = 0;
+      ++done_count[e];
+    }
+  }
+  r.accuracy = static_cast<double>(r.successes) / r.episodes;
+  r.mean_reward = reward_sum / r.episodes;
+  r.mean_steps = step_sum / r.episodes;
+  wilson_interval(r.successes, r.episodes, &r.ci_low, &r.ci_high);
+  return r;
+}
+
+ActionChooser greedy_policy(PolicyNet& net, const Vocabulary& vocab, const Encoder* encoder, size_t batch) {
+  struct State {
+    InstructionTable table;
+    RecurrentState rec;
+    at::Tensor ins_all;
+    std::vector<int> last_step;
+  };
+  auto st = std::make_shared<State>(State{InstructionTable(&vocab), net.initial_state(batch), {}, std::vector<int>(batch, -1)});
+  return [&net, encoder, st](const std::vector<StepResult>& obs, std::vector<int>& actions) {
+    torch::NoGradGuard ng;
+    const int64_t E = static_cast<int64_t>(obs.size());
+    auto ids = torch::empty({E}, torch::kInt64), steps = torch::empty({E}, torch::kInt64);
+    auto mask = torch::ones({E, 1});
+    for (int64_t e = 0; e < E; ++e) {
+      ids[e] = st->table.id(obs[e].observation.instruction);
+      steps[e] = static_cast<int64_t>(obs[e].observation.step);
+      // A new episode (step index back to 0) starts from a fresh recurrent state.
+      if (obs[e].observation.step == 0) mask[e][0] = 0.0f;
+    }
+    if (!st->ins_all.defined() || st->ins_all.size(0) < st->table.size())
+      st->ins_all = net.embed_instructions(st->table.tokens(), st->table.lengths());
+    RecurrentState s{st->rec.h * mask, st->rec.c * mask};
+    PolicyStep out = net.step(policy_features(obs, encoder), st->ins_all.index_select(0, ids), steps, s);
+    st->rec = out.next;
+    auto best = out.logits.argmax(1);
+    for (int64_t e = 0; e < E; ++e) actions[e] = static_cast<int>(best[e].item<int64_t>());
+  };
+}
+
+struct VideoRecorder::Impl {
+  std::string dir;
+  int max_episodes, scale;
+  cv::VideoWriter writer;
+  double episode_reward = 0;
+};
+
+VideoRecorder::VideoRecorder(std::string dir, int max_episodes, int scale)
+    : impl_(new Impl{std::move(dir), max_episodes, scale, {}, 0}) {}
+VideoRecorder::~VideoRecorder() {
+  if (impl_->writer.isOpened()) impl_->writer.release();
+  delete impl_;
+}
+
+void VideoRecorder::operator()(const StepResult& before, int action, const StepResult& after) {
+  Impl& m = *impl_;
+  if (written_ >= m.max_episodes) return;
+  const Observation& o = before.observation;
+  const int w = o.width * m.scale, h = o.height * m.scale + 40;
+  if (!m.writer.isOpened()) {
+    const std::string path = m.dir + "/episode_" + std::to_string(written_) + ".avi";
+    m.writer.open(path, cv::VideoWriter::fourcc('M', 'J', 'P', 'G'), 7.0, cv::Size(w, h));
+    if (!m.writer.isOpened()) throw std::runtime_error("cannot open video '" + path + "' for writing");
+    m.episode_reward = 0;
+  }
+  cv::Mat rgb(o.height, o.width, CV_8UC3, const_cast<uint8_t*>(o.rgb.data()));
+  cv::Mat bgr, big, canvas(h, w, CV_8UC3, cv::Scalar(0, 0, 0));
+  cv::cvtColor(rgb, bgr, cv::COLOR_RGB2BGR);
+  cv::resize(bgr, big, cv::Size(o.width * m.scale, o.height * m.scale), 0, 0, cv::INTER_NEAREST);
+  big.copyTo(canvas(cv::Rect(0, 40, big.cols, big.rows)));
+  static const char* const kActions[] = {"left", "right", "forward"};
+  m.episode_reward += after.reward;
+  const std::string line2 = "step " + std::to_string(o.step + 1) + "  " + kActions[action % 3] +
+                            "  reward " + cv::format("%+.2f", after.reward);
+  cv::putText(canvas, o.instruction, {4, 16}, cv::FONT_HERSHEY_SIMPLEX, 0.45, {255, 255, 255}, 1, cv::LINE_AA);
+  cv::putText(canvas, line2, {4, 34}, cv::FONT_HERSHEY_SIMPLEX, 0.45,
+              after.reward > 0 ? cv::Scalar(80, 255, 80) : after.reward < 0 ? cv::Scalar(80, 80, 255) : cv::Scalar(200, 200, 200),
+              1, cv::LINE_AA);
+  m.writer.write(canvas);
+  if (after.done()) {
+    // Hold the last frame for a moment so the outcome is visible.
+    for (int i = 0; i < 4; ++i) m.writer.write(canvas);
+    m.writer.release();
+    ++written_;
+  }
+}
+
+}  // namespace langground::trainer

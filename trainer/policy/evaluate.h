@@ -1,0 +1,62 @@
+// Greedy evaluation: accuracy (fraction of episodes that end with the correct object) with a 95%
+// Wilson interval and a per-instruction breakdown; optional episode videos.
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "langground/types.h"
+#include "trainer/policy/env_batch.h"
+
+namespace langground::trainer {
+
+class Encoder;
+class PolicyNet;
+class Vocabulary;
+
+struct InstructionScore {
+  int episodes = 0, successes = 0;
+};
+
+struct EvalResult {
+  int episodes = 0, successes = 0;
+  double accuracy = 0, ci_low = 0, ci_high = 0;
+  double mean_reward = 0, mean_steps = 0;
+  std::map<std::string, InstructionScore> per_instruction;
+  std::string to_json() const;
+};
+
+// 95% Wilson score interval for k successes in n trials.
+void wilson_interval(int k, int n, double* low, double* high);
+
+// Chooses actions for a batch: obs -> one action per env.
+using ActionChooser = std::function<void(const std::vector<StepResult>& obs, std::vector<int>& actions)>;
+
+// Runs `episodes` episodes split evenly over the batch's envs (so short episodes are not
+// over-counted) and tallies them. `record` (may be empty) sees every step of env 0 for videos.
+using StepRecorder = std::function<void(const StepResult& before, int action, const StepResult& after)>;
+EvalResult run_episodes(EnvBatch& envs, int episodes, uint64_t seed, const ActionChooser& choose,
+                        const StepRecorder& record = {});
+
+// The greedy (argmax) policy of `net` as an ActionChooser; keeps its own recurrent state.
+ActionChooser greedy_policy(PolicyNet& net, const Vocabulary& vocab, const Encoder* encoder, size_t batch);
+
+// Writes episode videos (instruction and step reward drawn on upscaled frames) to
+// DIR/episode_<k>.avi (MJPG), at most `max_episodes` episodes.
+class VideoRecorder {
+ public:
+  VideoRecorder(std::string dir, int max_episodes, int scale = 4);
+  ~VideoRecorder();
+  void operator()(const StepResult& before, int action, const StepResult& after);
+  int written() const { return written_; }
+
+ private:
+  struct Impl;
+  Impl* impl_;
+  int written_ = 0;
+};
+
+}  // namespace langground::trainer

@@ -1,0 +1,60 @@
+#include "trainer/policy/observation.h"
+
+#include <stdexcept>
+#include <torch/torch.h>
+
+#include "trainer/encoder.h"
+
+namespace langground::trainer {
+
+int64_t InstructionTable::id(const std::string& text) {
+  auto it = ids_.find(text);
+  if (it != ids_.end()) return it->second;
+  tokens_.push_back(vocab_->encode(text));  // throws for unknown words
+  texts_.push_back(text);
+  const int64_t id = static_cast<int64_t>(texts_.size()) - 1;
+  ids_[text] = id;
+  return id;
+}
+
+at::Tensor InstructionTable::tokens() const {
+  size_t longest = 1;
+  for (const auto& t : tokens_) longest = std::max(longest, t.size());
+  auto out = torch::zeros({size(), static_cast<int64_t>(longest)}, torch::kInt64);
+  auto acc = out.accessor<int64_t, 2>();
+  for (size_t k = 0; k < tokens_.size(); ++k)
+    for (size_t i = 0; i < tokens_[k].size(); ++i) acc[k][i] = tokens_[k][i];
+  return out;
+}
+
+at::Tensor InstructionTable::lengths() const {
+  auto out = torch::empty({size()}, torch::kInt64);
+  for (size_t k = 0; k < tokens_.size(); ++k) out[k] = static_cast<int64_t>(tokens_[k].size());
+  return out;
+}
+
+at::Tensor frames_to_tensor(const std::vector<StepResult>& batch) {
+  if (batch.empty()) throw std::invalid_argument("frames_to_tensor: empty batch");
+  const int w = batch[0].observation.width, h = batch[0].observation.height;
+  auto hwc = torch::empty({static_cast<int64_t>(batch.size()), h, w, 3}, torch::kUInt8);
+  uint8_t* dst = hwc.data_ptr<uint8_t>();
+  const size_t frame_bytes = static_cast<size_t>(w) * h * 3;
+  for (size_t i = 0; i < batch.size(); ++i) {
+    const Observation& o = batch[i].observation;
+    if (o.width != w || o.height != h || o.rgb.size() != frame_bytes)
+      throw std::invalid_argument("frames_to_tensor: frame " + std::to_string(i) + " is " +
+                                  std::to_string(o.width) + "x" + std::to_string(o.height) +
+                                  ", expected " + std::to_string(w) + "x" + std::to_string(h));
+    std::memcpy(dst + i * frame_bytes, o.rgb.data(), frame_bytes);
+  }
+  return hwc.permute({0, 3, 1, 2}).contiguous();
+}
+
+at::Tensor policy_features(const std::vector<StepResult>& batch, const Encoder* encoder) {
+  torch::NoGradGuard no_grad;
+  at::Tensor frames = frames_to_tensor(batch);
+  if (encoder) return encoder->encode(frames);
+  return frames.to(torch::kFloat32).div_(255.0);
+}
+
+}  // namespace langground::trainer

@@ -1,0 +1,44 @@
+// Turning SDK step results into model inputs: frames as tensors, instructions as rows of a table
+// whose token matrix the policy's GRU embeds once per rollout.
+#pragma once
+
+#include <cstdint>
+#include <map>
+#include <string>
+#include <vector>
+
+#include <ATen/core/Tensor.h>
+
+#include "langground/types.h"
+#include "trainer/policy/vocabulary.h"
+
+namespace langground::trainer {
+
+class Encoder;
+
+// Instruction text -> row id; rows are added on first sight (words must be in the vocabulary).
+class InstructionTable {
+ public:
+  explicit InstructionTable(const Vocabulary* vocab) : vocab_(vocab) {}
+  int64_t id(const std::string& text);
+  int64_t size() const { return static_cast<int64_t>(texts_.size()); }
+  const std::string& text(int64_t id) const { return texts_[id]; }
+  // [K, L] int64 padded with 0 and [K] lengths, for every row so far.
+  at::Tensor tokens() const;
+  at::Tensor lengths() const;
+
+ private:
+  const Vocabulary* vocab_;
+  std::map<std::string, int64_t> ids_;
+  std::vector<std::string> texts_;
+  std::vector<std::vector<int64_t>> tokens_;
+};
+
+// uint8 [B, 3, H, W] from the batch's RGB (HWC) frames; all frames must share one size.
+at::Tensor frames_to_tensor(const std::vector<StepResult>& batch);
+
+// What the policy consumes for the batch: the frozen encoder's latent means (draw / vae) or the
+// frames scaled to [0, 1] (conv). `encoder` may be null for conv.
+at::Tensor policy_features(const std::vector<StepResult>& batch, const Encoder* encoder);
+
+}  // namespace langground::trainer

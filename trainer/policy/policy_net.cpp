@@ -1,0 +1,184 @@
+#include "trainer/policy/policy_net.h"
+
+#include <nlohmann/json.hpp>
+#include <stdexcept>
+#include <torch/torch.h>
+
+namespace langground::trainer {
+
+namespace nn = torch::nn;
+
+std::string PolicyConfig::to_json() const {
+  nlohmann::json j = {{"encoder", encoder}, {"vocab_size", vocab_size}, {"latent_dim", latent_dim},
+                      {"frame_height", frame_height}, {"frame_width", frame_width},
+                      {"hidden", hidden}, {"word_dim", word_dim}, {"gru_dim", gru_dim},
+                      {"max_steps", max_steps}, {"num_actions", num_actions}};
+  return j.dump();
+}
+
+PolicyConfig PolicyConfig::from_json(const std::string& text) {
+  PolicyConfig c;
+  try {
+    auto j = nlohmann::json::parse(text);
+    c.encoder = j.at("encoder").get<std::string>();
+    c.vocab_size = j.at("vocab_size").get<int64_t>();
+    c.latent_dim = j.at("latent_dim").get<int64_t>();
+    c.frame_height = j.at("frame_height").get<int64_t>();
+    c.frame_width = j.at("frame_width").get<int64_t>();
+    c.hidden = j.at("hidden").get<int64_t>();
+    c.word_dim = j.at("word_dim").get<int64_t>();
+    c.gru_dim = j.at("gru_dim").get<int64_t>();
+    c.max_steps = j.at("max_steps").get<int64_t>();
+    c.num_actions = j.at("num_actions").get<int64_t>();
+  } catch (const nlohmann::json::exception& e) {
+    throw std::invalid_argument(std::string("policy config: ") + e.what());
+  }
+  c.validate();
+  return c;
+}
+
+void PolicyConfig::validate() const {
+  auto bad = [](const std::string& field, const std::string& value, const std::string& rule) {
+    throw std::invalid_argument("policy config: " + field + " = " + value + ": " + rule);
+  };
+  if (encoder != "draw" && encoder != "vae" && encoder != "conv") bad("encoder", encoder, "expected draw, vae or conv");
+  if (vocab_size < 2) bad("vocab_size", std::to_string(vocab_size), "needs at least one word");
+  if (latent_dim < 1) bad("latent_dim", std::to_string(latent_dim), "must be >= 1");
+  if (encoder == "conv" && (frame_height < 40 || frame_width < 40))
+    bad("frame size", std::to_string(frame_width) + "x" + std::to_string(frame_height), "conv needs at least 40x40");
+  if (hidden < 1 || word_dim < 1 || gru_dim < 1) bad("hidden/word_dim/gru_dim", std::to_string(hidden), "must be >= 1");
+  if (max_steps < 1) bad("max_steps", std::to_string(max_steps), "must be >= 1");
+  if (num_actions < 2) bad("num_actions", std::to_string(num_actions), "must be >= 2");
+}
+
+RecurrentState PolicyNet::initial_state(int64_t batch) const {
+  return {torch::zeros({batch, config_.hidden}), torch::zeros({batch, config_.hidden})};
+}
+
+namespace {
+
+// A3C's usual head initialisation: columns of unit norm scaled by `std` (small for the actor,
+// so the initial policy is near uniform).
+void normalized_columns(nn::Linear& layer, double std) {
+  torch::NoGradGuard g;
+  auto w = torch::randn_like(layer->weight);
+  w *= std / w.pow(2).sum(1, true).sqrt();
+  layer->weight.copy_(w);
+  layer->bias.zero_();
+}
+
+// Word embedding -> GRU; the embedding of an instruction is the GRU state after its last word.
+struct InstructionEncoderImpl : nn::Module {
+  InstructionEncoderImpl(const PolicyConfig& c)
+      : embedding(register_module("embedding", nn::Embedding(c.vocab_size, c.word_dim))),
+        gru(register_module("gru", nn::GRU(nn::GRUOptions(c.word_dim, c.gru_dim).batch_first(true)))) {}
+  at::Tensor forward(const at::Tensor& tokens, const at::Tensor& lengths) {
+    auto out = std::get<0>(gru->forward(embedding->forward(tokens)));  // [K, L, gru]
+    auto last = (lengths - 1).clamp_min(0).view({-1, 1, 1}).expand({-1, 1, out.size(2)});
+    return out.gather(1, last).squeeze(1);
+  }
+  nn::Embedding embedding;
+  nn::GRU gru;
+};
+TORCH_MODULE(InstructionEncoder);
+
+struct Heads {
+  nn::Linear actor{nullptr}, critic{nullptr};
+};
+
+class LatentGatedPolicy : public PolicyNet {
+ public:
+  explicit LatentGatedPolicy(const PolicyConfig& c)
+      : PolicyNet(c),
+        instr_(register_module("instruction", InstructionEncoder(c))),
+        gate_(register_module("gate", nn::Linear(c.gru_dim, c.latent_dim))),
+        fuse_(register_module("fuse", nn::Linear(c.latent_dim, c.hidden))),
+        lstm_(register_module("lstm", nn::LSTMCell(c.hidden, c.hidden))) {
+    heads_.actor = register_module("actor", nn::Linear(c.hidden, c.num_actions));
+    heads_.critic = register_module("critic", nn::Linear(c.hidden, 1));
+    normalized_columns(heads_.actor, 0.01);
+    normalized_columns(heads_.critic, 1.0);
+  }
+  at::Tensor embed_instructions(const at::Tensor& tokens, const at::Tensor& lengths) override {
+    return instr_->forward(tokens, lengths);
+  }
+  PolicyStep step(const at::Tensor& latent, const at::Tensor& instruction, const at::Tensor&,
+                  const RecurrentState& s) override {
+    auto gated = latent * torch::sigmoid(gate_->forward(instruction));
+    auto x = torch::relu(fuse_->forward(gated));
+    auto hc = lstm_->forward(x, std::make_tuple(s.h, s.c));
+    auto h = std::get<0>(hc);
+    return {heads_.actor->forward(h), heads_.critic->forward(h).squeeze(1), {h, std::get<1>(hc)}};
+  }
+
+ private:
+  InstructionEncoder instr_;
+  nn::Linear gate_, fuse_;
+  nn::LSTMCell lstm_;
+  Heads heads_;
+};
+
+class ConvGatedPolicy : public PolicyNet {
+ public:
+  explicit ConvGatedPolicy(const PolicyConfig& c)
+      : PolicyNet(c),
+        instr_(register_module("instruction", InstructionEncoder(c))),
+        conv1_(register_module("conv1", nn::Conv2d(nn::Conv2dOptions(3, 128, 8).stride(4)))),
+        conv2_(register_module("conv2", nn::Conv2d(nn::Conv2dOptions(128, 64, 4).stride(2)))),
+        conv3_(register_module("conv3", nn::Conv2d(nn::Conv2dOptions(64, 64, 4).stride(2)))),
+        gate_(register_module("gate", nn::Linear(c.gru_dim, 64))),
+        time_(register_module("time", nn::Embedding(c.max_steps + 1, 32))) {
+    auto out = [](int64_t n, int64_t k, int64_t s) { return (n - k) / s + 1; };
+    const int64_t h = out(out(out(c.frame_height, 8, 4), 4, 2), 4, 2);
+    const int64_t w = out(out(out(c.frame_width, 8, 4), 4, 2), 4, 2);
+    fuse_ = register_module("fuse", nn::Linear(64 * h * w, c.hidden));  // 8704 at 300x168
+    lstm_ = register_module("lstm", nn::LSTMCell(c.hidden, c.hidden));
+    heads_.actor = register_module("actor", nn::Linear(c.hidden + 32, c.num_actions));
+    heads_.critic = register_module("critic", nn::Linear(c.hidden + 32, 1));
+    normalized_columns(heads_.actor, 0.01);
+    normalized_columns(heads_.critic, 1.0);
+  }
+  at::Tensor embed_instructions(const at::Tensor& tokens, const at::Tensor& lengths) override {
+    return instr_->forward(tokens, lengths);
+  }
+  PolicyStep step(const at::Tensor& frames, const at::Tensor& instruction, const at::Tensor& time_index,
+                  const RecurrentState& s) override {
+    auto x = torch::relu(conv1_->forward(frames));
+    x = torch::relu(conv2_->forward(x));
+    x = torch::relu(conv3_->forward(x));                                   // [B, 64, 8, 17]
+    x = x * torch::sigmoid(gate_->forward(instruction)).unsqueeze(2).unsqueeze(3);
+    x = torch::relu(fuse_->forward(x.flatten(1)));
+    auto hc = lstm_->forward(x, std::make_tuple(s.h, s.c));
+    auto h = std::get<0>(hc);
+    auto t = time_->forward(time_index.clamp(0, config_.max_steps));
+    auto ht = torch::cat({h, t}, 1);
+    return {heads_.actor->forward(ht), heads_.critic->forward(ht).squeeze(1), {h, std::get<1>(hc)}};
+  }
+
+ private:
+  InstructionEncoder instr_;
+  nn::Conv2d conv1_, conv2_, conv3_;
+  nn::Linear gate_;
+  nn::Embedding time_;
+  nn::Linear fuse_{nullptr};
+  nn::LSTMCell lstm_{nullptr};
+  Heads heads_;
+};
+
+}  // namespace
+
+std::shared_ptr<PolicyNet> make_policy(const PolicyConfig& config) {
+  config.validate();
+  if (config.encoder == "conv") return std::make_shared<ConvGatedPolicy>(config);
+  return std::make_shared<LatentGatedPolicy>(config);
+}
+
+void copy_parameters(PolicyNet& to, const PolicyNet& from) {
+  torch::NoGradGuard g;
+  auto dst = to.parameters();
+  auto src = from.parameters();
+  if (dst.size() != src.size()) throw std::logic_error("copy_parameters: architectures differ");
+  for (size_t i = 0; i < dst.size(); ++i) dst[i].copy_(src[i]);
+}
+
+}  // namespace langground::trainer

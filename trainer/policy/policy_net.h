@@ -1,0 +1,65 @@
+// The grounding policies: an instruction encoder (word embedding -> GRU) fused with the frame
+// representation by gated attention, then an LSTM cell with actor and critic heads.
+//   draw / vae: frozen latent (500 = 10 x 50 means) * sigmoid(Linear(GRU)) -> Linear 256 -> LSTM 256
+//   conv (A3C-GA): conv stack on 3x168x300 -> 64x8x17, per-channel gate sigmoid(Linear 256->64),
+//                  Linear 8704 -> 256 -> LSTMCell 256, time-step embedding 32 -> heads on 288
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <string>
+
+#include <ATen/core/Tensor.h>
+#include <torch/nn/module.h>
+
+namespace langground::trainer {
+
+struct PolicyConfig {
+  std::string encoder = "draw";  // draw | vae | conv
+  int64_t vocab_size = 0;        // incl. padding id 0
+  int64_t latent_dim = 500;      // draw / vae input
+  int64_t frame_height = 168, frame_width = 300;  // conv input
+  int64_t hidden = 256;
+  int64_t word_dim = 32;
+  int64_t gru_dim = 256;
+  int64_t max_steps = 30;  // time embedding has max_steps + 1 rows
+  int64_t num_actions = 3;
+
+  bool uses_latent() const { return encoder != "conv"; }
+  std::string to_json() const;
+  static PolicyConfig from_json(const std::string& text);
+  void validate() const;  // throws std::invalid_argument naming the field and value
+};
+
+struct RecurrentState {
+  at::Tensor h, c;  // [batch, hidden]
+};
+
+struct PolicyStep {
+  at::Tensor logits;  // [batch, num_actions]
+  at::Tensor value;   // [batch]
+  RecurrentState next;
+};
+
+class PolicyNet : public torch::nn::Module {
+ public:
+  explicit PolicyNet(const PolicyConfig& config) : config_(config) {}
+  // tokens: [K, L] int64 padded with 0, lengths: [K] int64 -> [K, gru_dim].
+  virtual at::Tensor embed_instructions(const at::Tensor& tokens, const at::Tensor& lengths) = 0;
+  // features: [B, latent_dim] (draw/vae) or [B, 3, H, W] in [0, 1] (conv); instruction: [B, gru_dim];
+  // time_index: [B] int64 step within the episode.
+  virtual PolicyStep step(const at::Tensor& features, const at::Tensor& instruction,
+                          const at::Tensor& time_index, const RecurrentState& state) = 0;
+  RecurrentState initial_state(int64_t batch) const;
+  const PolicyConfig& config() const { return config_; }
+
+ protected:
+  PolicyConfig config_;
+};
+
+std::shared_ptr<PolicyNet> make_policy(const PolicyConfig& config);
+
+// Copies every parameter and buffer of `from` into `to` (same architecture).
+void copy_parameters(PolicyNet& to, const PolicyNet& from);
+
+}  // namespace langground::trainer

@@ -1,0 +1,26 @@
+// EnvBatch over the client SDK's VectorEnv (remote or embedded servers, all through DDS).
+#pragma once
+
+#include <memory>
+#include <string>
+
+#include "langground/langground.h"
+#include "trainer/policy/env_batch.h"
+
+namespace langground::trainer {
+
+class SdkEnvBatch : public EnvBatch {
+ public:
+  // `count` envs like `base` (env i seeded base.seed + i), auto-reset on.
+  SdkEnvBatch(Client& client, int count, const EnvOptions& base);
+  size_t size() const override { return envs_.size(); }
+  const std::vector<StepResult>& reset(uint64_t seed) override { return envs_.reset(seed); }
+  const std::vector<StepResult>& step(const std::vector<int>& actions) override {
+    return envs_.step(actions);
+  }
+
+ private:
+  VectorEnv envs_;
+};
+
+}  // namespace langground::trainer
