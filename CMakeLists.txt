@@ -35,11 +35,11 @@ find_package(nlohmann_json 3 REQUIRED)
 find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs)
 
 add_subdirectory(server)
-if(LANGGROUND_WITH_DDS)
+if(LANGGROUND_WITH_DDS AND EXISTS ${CMAKE_SOURCE_DIR}/idl/CMakeLists.txt)
   add_subdirectory(idl)
   add_subdirectory(client_sdk)
 endif()
-if(LANGGROUND_WITH_TRAINER)
+if(LANGGROUND_WITH_TRAINER AND EXISTS ${CMAKE_SOURCE_DIR}/trainer/CMakeLists.txt)
   # At the top so that the imported Torch targets are visible to trainer/ and tests/ alike.
   find_package(Torch REQUIRED)
   find_package(BLAS REQUIRED)
