@@ -32,7 +32,7 @@ set(LANGGROUND_WAD_PATH /usr/share/games/doom/freedoom2.wad CACHE FILEPATH "Free
 find_package(Threads REQUIRED)
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(nlohmann_json 3 REQUIRED)
-find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs)
+find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs videoio)
 
 add_subdirectory(server)
 if(LANGGROUND_WITH_DDS AND EXISTS ${CMAKE_SOURCE_DIR}/idl/CMakeLists.txt)

@@ -1,11 +1,15 @@
-# Phase 2: grounding policies, A3C, evaluation. Torch-free pieces in their own small library.
+# Phase 2: grounding policies, A3C, evaluation, the results table.
+# Torch-free pieces in their own small library (fast to compile).
 add_library(langground_policy_core STATIC
   vocabulary.cpp
   gae.cpp
   scripted_agent.cpp
+  report.cpp
 )
 target_include_directories(langground_policy_core PUBLIC ${PROJECT_SOURCE_DIR}
   ${PROJECT_SOURCE_DIR}/client_sdk/include)
+target_link_libraries(langground_policy_core PUBLIC opencv_core opencv_imgproc opencv_imgcodecs
+  PRIVATE nlohmann_json::nlohmann_json)
 
 # LibTorch parts (each TU ~15 s to compile).
 add_library(langground_policy STATIC
@@ -15,13 +19,20 @@ add_library(langground_policy STATIC
   evaluate.cpp
 )
 target_link_libraries(langground_policy
-  PUBLIC langground_policy_core langground_trainer_models ${OpenCV_LIBS}
+  PUBLIC langground_policy_core langground_trainer_models opencv_videoio
   PRIVATE nlohmann_json::nlohmann_json)
-find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs videoio)
-target_link_libraries(langground_policy PUBLIC opencv_videoio)
 
-# The SDK adapter, when the client SDK is built.
+# The phase-2 commands over the client SDK (linked into langground-train by trainer/CMakeLists.txt).
 if(TARGET langground_client)
-  add_library(langground_policy_sdk STATIC sdk_env_batch.cpp)
-  target_link_libraries(langground_policy_sdk PUBLIC langground_policy langground_client)
+  add_library(langground_policy_sdk STATIC
+    sdk_env_batch.cpp
+    connection.cpp
+    train_policy.cpp
+    cmd_train_policy.cpp
+    cmd_eval.cpp
+    cmd_report.cpp
+    cmd_run.cpp
+  )
+  target_link_libraries(langground_policy_sdk PUBLIC langground_policy langground_client langground_sim
+    PRIVATE nlohmann_json::nlohmann_json)
 endif()

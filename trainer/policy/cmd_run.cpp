@@ -1,0 +1,133 @@
+// langground-train run: the whole pipeline on one server (embedded by default): collect frames,
+// train beta-DRAW, train the A3C policy on its latent, evaluate MT and ZSL, print Table 1.
+#include <sys/stat.h>
+
+#include <chrono>
+#include <cstdio>
+#include <fstream>
+
+#include "trainer/cli_args.h"
+#include "trainer/collector.h"
+#include "trainer/dataset.h"
+#include "trainer/policy/policy_commands.h"
+#include "trainer/policy/policy_runs.h"
+#include "trainer/policy/report.h"
+#include "trainer/sdk_frame_source.h"
+#include "trainer/train_draw.h"
+
+namespace langground::trainer {
+
+namespace {
+
+struct Preset {
+  const char* name;
+  int64_t collect_episodes;
+  int64_t draw_epochs;
+  double beta;
+  int64_t policy_steps;
+  int eval_episodes;
+  const char* cost;  // on the 2-core reference machine
+};
+
+const Preset kPresets[] = {
+    {"quick", 150, 8, 20, 150000, 500, "about 15 minutes"},
+    {"paper", 1000, 1000, 20, 10000000, 1000, "days: 1000 beta-DRAW epochs on ~20k frames (~1.5 h per 100 "
+                                              "epochs) and 10M A3C steps (hours at the measured steps/s)"},
+};
+
+const Preset& find_preset(const std::string& name) {
+  for (const Preset& p : kPresets)
+    if (name == p.name) return p;
+  throw UsageError("--preset " + name + ": expected quick or paper");
+}
+
+double seconds_since(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+}  // namespace
+
+int cmd_run(int argc, char** argv) {
+  ArgParser args("run",
+                 "The main job: collect Medium frames, train beta-DRAW, train A3C on its latent, evaluate "
+                 "MT and ZSL and print the results table, all through the client SDK.");
+  args.flag("preset", "quick|paper", "sizes of every stage", "quick")
+      .flag("out", "DIR", "where everything goes", "runs/quick")
+      .flag("difficulty", "easy|medium", "layout the policy learns", "easy")
+      .flag("seed", "S", "seed of every stage", "1")
+      .flag("policy-steps", "N", "override the preset's A3C env steps", "0");
+  add_connection_flags(args);
+  if (!args.parse(argc, argv)) return 0;
+  const Preset& preset = find_preset(args.str("preset"));
+  const std::string out = args.str("out");
+  const uint64_t seed = args.unsigned_integer("seed");
+  const std::string difficulty = args.str("difficulty");
+  const int64_t policy_steps = args.integer("policy-steps") > 0 ? args.integer("policy-steps") : preset.policy_steps;
+  ::mkdir(out.c_str(), 0755);
+  const auto t0 = std::chrono::steady_clock::now();
+  std::printf("run --preset %s (expected cost on 2 cores: %s) -> %s\n", preset.name, preset.cost, out.c_str());
+  auto client = connect(connection_options(args));
+
+  // 1. Frames for the representation: Medium episodes with the exploring policy.
+  const std::string data = out + "/frames-medium";
+  if (!std::ifstream(data + "/manifest.json").good()) {
+    std::printf("[1/4] collecting %lld Medium episodes\n", static_cast<long long>(preset.collect_episodes));
+    SdkSourceOptions so;
+    so.difficulty = "medium";
+    so.seed = seed;
+    auto source = make_sdk_frame_source(*client, so);
+    DatasetInfo info;
+    info.difficulty = "medium";
+    info.seed = seed;
+    DatasetWriter writer(data, info);
+    CollectOptions co;
+    co.episodes = preset.collect_episodes;
+    co.seed = seed;
+    CollectStats st = collect_frames(*source, writer, co);
+    writer.finish();
+    std::printf("      %lld frames from %lld episodes (%.0f s)\n", static_cast<long long>(st.frames),
+                static_cast<long long>(st.episodes), seconds_since(t0));
+  }
+  // 2. beta-DRAW.
+  std::printf("[2/4] training beta-DRAW (beta = %g, %lld epochs)\n", preset.beta, static_cast<long long>(preset.draw_epochs));
+  TrainDrawOptions td;
+  td.data_dir = data;
+  td.out_path = out + "/draw.pt";
+  td.beta = preset.beta;
+  td.epochs = preset.draw_epochs;
+  td.seed = seed;
+  TrainDrawResult dr = train_draw(td);
+  std::printf("      loss %.1f per frame, %.0f frames/s (%.0f s)\n", dr.last_loss, dr.frames_per_s, seconds_since(t0));
+  // 3. The policy.
+  std::printf("[3/4] training the A3C policy on the beta-DRAW latent (%s, %lld env steps)\n", difficulty.c_str(),
+              static_cast<long long>(policy_steps));
+  TrainPolicyOptions tp;
+  tp.encoder = "draw";
+  tp.encoder_checkpoint = td.out_path;
+  tp.difficulty = difficulty;
+  tp.out_dir = out + "/policy-draw-" + difficulty;
+  tp.total_steps = policy_steps;
+  tp.seed = seed;
+  train_policy(*client, tp);
+  // 4. Evaluation and the table.
+  std::printf("[4/4] evaluating (%d episodes each)\n", preset.eval_episodes);
+  for (const char* split : {"train", "test"}) {
+    EvalOptions eo;
+    eo.policy = tp.out_dir + "/policy.pt";
+    eo.difficulty = difficulty;
+    eo.split = split;
+    eo.episodes = preset.eval_episodes;
+    eo.out = tp.out_dir + "/eval-" + difficulty + "-" + (std::string(split) == "train" ? "mt" : "zsl") + ".json";
+    eo.videos = 2;
+    eo.video_dir = tp.out_dir + "/videos-" + split;
+    EvalResult r = evaluate_policy(*client, eo);
+    std::printf("%s", describe(r, std::string(split) == "train" ? "MT" : "ZSL", 3).c_str());
+  }
+  auto rows = collect_table({tp.out_dir});
+  std::printf("\n%s\n", table_markdown(rows).c_str());
+  plot_learning_curves({tp.out_dir}, out);
+  std::printf("run done in %.0f s; everything is under %s\n", seconds_since(t0), out.c_str());
+  return 0;
+}
+
+}  // namespace langground::trainer

@@ -1,0 +1,58 @@
+#include "trainer/cli_args.h"
+#include "trainer/policy/policy_commands.h"
+#include "trainer/policy/policy_runs.h"
+
+namespace langground::trainer {
+
+int cmd_train_policy(int argc, char** argv) {
+  ArgParser args("train-policy",
+                 "A3C + GAE on the grounding task through the client SDK: a gated-attention policy over a "
+                 "frozen beta-DRAW/VAE latent (--encoder draw|vae) or the A3C-GA conv baseline (--encoder conv). "
+                 "Rerunning the same command resumes from OUT/policy.pt.");
+  args.required("out", "DIR", "run directory: policy.pt, train_log.csv, config.json, run.json")
+      .flag("encoder", "draw|vae|conv", "frame representation", "draw")
+      .flag("encoder-ckpt", "CKPT", "train-draw checkpoint for draw / vae", "")
+      .flag("difficulty", "easy|medium|hard", "layout", "easy")
+      .flag("steps", "N", "env steps in total (all workers)", "200000")
+      .flag("workers", "N", "asynchronous workers (threads)", "2")
+      .flag("envs-per-worker", "N", "envs each worker steps as one batch", "8")
+      .flag("rollout", "N", "n-step rollout length", "20")
+      .flag("threads-per-worker", "N", "LibTorch threads per worker (0: cores / workers)", "0")
+      .flag("tau", "T", "GAE lambda (the baseline: 1.0)", "1.0")
+      .flag("optimizer", "adam|sgd", "shared Adam or the seed's SGD", "adam")
+      .flag("lr", "LR", "learning rate", "0.001")
+      .flag("entropy", "C", "entropy bonus", "0.01")
+      .flag("living-reward", "R", "reward per step that reaches nothing", "0")
+      .flag("seed", "S", "seed of envs, sampling and initialisation", "1")
+      .flag("label", "TEXT", "name in the results table (default: from the encoder)", "")
+      .flag("scenario", "NAME", "server scenario", "benchmark")
+      .flag("scenario-file", "FILE", "scenario JSON whose train instructions give the vocabulary", "")
+      .flag("log-every", "SECONDS", "progress line and CSV row interval", "5");
+  add_connection_flags(args);
+  if (!args.parse(argc, argv)) return 0;
+  TrainPolicyOptions o;
+  o.out_dir = args.str("out");
+  o.encoder = args.str("encoder");
+  o.encoder_checkpoint = args.str("encoder-ckpt");
+  o.difficulty = args.str("difficulty");
+  o.total_steps = args.integer("steps");
+  o.workers = static_cast<int>(args.integer("workers"));
+  o.envs_per_worker = static_cast<int>(args.integer("envs-per-worker"));
+  o.rollout = static_cast<int>(args.integer("rollout"));
+  o.threads_per_worker = static_cast<int>(args.integer("threads-per-worker"));
+  o.tau = args.number("tau");
+  o.optimizer = args.str("optimizer");
+  o.lr = args.number("lr");
+  o.entropy = args.number("entropy");
+  o.living_reward = args.number("living-reward");
+  o.seed = args.unsigned_integer("seed");
+  o.label = args.str("label");
+  o.scenario = args.str("scenario");
+  o.scenario_file = args.str("scenario-file");
+  o.log_every_s = args.number("log-every");
+  auto client = connect(connection_options(args));
+  train_policy(*client, o);
+  return 0;
+}
+
+}  // namespace langground::trainer

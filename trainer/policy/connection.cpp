@@ -1,0 +1,54 @@
+#include "trainer/policy/connection.h"
+
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdio>
+
+#include "server/sim/scenario.h"
+#include "trainer/cli_args.h"
+
+namespace langground::trainer {
+
+void add_connection_flags(ArgParser& args) {
+  args.flag("server", "embedded|remote", "start a server in this process, or use running ones", "embedded")
+      .flag("domain", "N", "DDS domain id (0..232); embedded default: a private one from the pid", "-1")
+      .flag("profile", "FILE", "Fast DDS XML profile for multi-host set-ups (remote only)", "")
+      .flag("server-workers", "N", "embedded server's worker threads (0: one per core)", "0");
+}
+
+ConnectionOptions connection_options(const ArgParser& args) {
+  ConnectionOptions o;
+  const std::string mode = args.str("server");
+  if (mode != "embedded" && mode != "remote")
+    throw UsageError("--server " + mode + ": expected embedded or remote");
+  o.embedded = mode == "embedded";
+  o.domain = static_cast<int>(args.integer("domain"));
+  if (o.domain < -1 || o.domain > 232) throw UsageError("--domain " + std::to_string(o.domain) + ": expected 0..232");
+  o.profile = args.str("profile");
+  o.server_workers = static_cast<int>(args.integer("server-workers"));
+  return o;
+}
+
+std::unique_ptr<Client> connect(const ConnectionOptions& o) {
+  ClientOptions c;
+  c.domain = o.domain >= 0 ? o.domain : (o.embedded ? 150 + static_cast<int>(::getpid() % 80) : 0);
+  c.profile_file = o.profile;
+  c.embedded_server = o.embedded;
+  c.embedded_workers = o.server_workers;
+  c.name = "langground-train";
+  auto client = std::make_unique<Client>(c);
+  auto servers = client->wait_for_servers(1, std::chrono::seconds(20));
+  std::fprintf(stderr, "%s server '%s' on DDS domain %d (%u workers)\n", o.embedded ? "embedded" : "using",
+               servers[0].name.c_str(), c.domain, servers[0].workers);
+  return client;
+}
+
+std::vector<std::string> train_instructions(const std::string& scenario_file) {
+  const sim::Scenario s = scenario_file.empty() ? sim::benchmark_scenario() : sim::load_scenario_file(scenario_file);
+  std::vector<std::string> out;
+  for (const sim::Instruction& i : s.train) out.push_back(i.text);
+  return out;
+}
+
+}  // namespace langground::trainer

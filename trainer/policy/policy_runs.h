@@ -1,0 +1,43 @@
+// Library forms of the phase-2 commands, so `run` can chain them and tests can call them.
+#pragma once
+
+#include <cstdint>
+#include <string>
+
+#include "trainer/policy/connection.h"
+#include "trainer/policy/evaluate.h"
+
+namespace langground::trainer {
+
+struct TrainPolicyOptions {
+  std::string encoder = "draw";  // draw | vae | conv
+  std::string encoder_checkpoint;
+  std::string difficulty = "easy";
+  std::string out_dir;
+  std::string label;  // row name in the results table; empty: derived
+  std::string scenario = "benchmark";
+  std::string scenario_file;  // vocabulary source; empty: the built-in benchmark
+  int workers = 2, envs_per_worker = 8, rollout = 20, threads_per_worker = 0;
+  int64_t total_steps = 200000;
+  double tau = 1.0, lr = 1e-3, entropy = 0.01, living_reward = 0.0;
+  std::string optimizer = "adam";
+  uint64_t seed = 1;
+  double log_every_s = 5;
+};
+void train_policy(Client& client, const TrainPolicyOptions& options);
+
+struct EvalOptions {
+  std::string policy;     // DIR/policy.pt; empty with agent == "oracle"
+  std::string agent = "policy";  // policy | oracle (ground-truth scripted agent)
+  std::string difficulty = "easy";
+  std::string split = "train";  // train = MT, test = ZSL
+  int episodes = 500, envs = 16;
+  uint64_t seed = 1000003;
+  int videos = 0;
+  std::string video_dir, out;  // out: JSON; empty: DIR/eval-<difficulty>-<mt|zsl>.json
+  std::string scenario = "benchmark";
+};
+EvalResult evaluate_policy(Client& client, const EvalOptions& options);
+std::string describe(const EvalResult& r, const std::string& title, int per_instruction_lines);
+
+}  // namespace langground::trainer

@@ -1,0 +1,213 @@
+#include "trainer/policy/report.h"
+
+#include <algorithm>
+#include <cstdio>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+#include <sstream>
+#include <stdexcept>
+
+namespace langground::trainer {
+
+using nlohmann::json;
+
+namespace {
+
+const char* const kColumns[] = {"easy-mt", "easy-zsl", "medium-mt", "medium-zsl"};
+
+struct PaperRow {
+  const char* label;
+  double easy_mt, easy_zsl, medium_mt, medium_zsl;
+};
+// Seed paper, Table 1.
+const PaperRow kPaper[] = {
+    {"A3C-GA", 1.00, 0.81, 0.89, 0.75},
+    {"beta-DRAW, beta = 1", 0.76, 0.43, 0.25, 0.13},
+    {"beta-DRAW, beta = 20", 1.00, 0.75, 0.90, 0.77},
+    {"beta-DRAW, beta = 50", 1.00, 0.78, 0.86, 0.70},
+    {"beta-DRAW, beta = 100", 1.00, 0.82, 0.88, 0.75},
+};
+
+json read_json(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw std::runtime_error("cannot read '" + path + "'");
+  try {
+    return json::parse(in);
+  } catch (const json::exception& e) {
+    throw std::runtime_error("'" + path + "' is not valid JSON: " + e.what());
+  }
+}
+
+bool file_exists(const std::string& path) { return std::ifstream(path).good(); }
+
+int paper_rank(const std::string& label) {
+  for (size_t i = 0; i < std::size(kPaper); ++i)
+    if (label == kPaper[i].label) return static_cast<int>(i);
+  return 100;
+}
+
+std::string fmt(double v) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%.2f", v);
+  return b;
+}
+
+struct Curve {
+  std::string label;
+  std::vector<double> steps, wall, accuracy;
+};
+
+Curve read_curve(const std::string& dir, const std::string& label) {
+  Curve c{label, {}, {}, {}};
+  std::ifstream in(dir + "/train_log.csv");
+  std::string line;
+  std::getline(in, line);  // header
+  while (std::getline(in, line)) {
+    std::istringstream row(line);
+    std::string f;
+    std::vector<double> v;
+    while (std::getline(row, f, ',')) v.push_back(std::atof(f.c_str()));
+    if (v.size() < 6) continue;
+    c.wall.push_back(v[0]);
+    c.steps.push_back(v[1]);
+    c.accuracy.push_back(v[5]);
+  }
+  return c;
+}
+
+// One panel: each curve's accuracy against x (steps or wall seconds).
+void draw_panel(cv::Mat& img, cv::Rect area, const std::vector<Curve>& curves, bool by_wall, const std::string& xlabel) {
+  static const cv::Scalar kColors[] = {{200, 60, 30}, {30, 140, 30}, {30, 30, 200}, {160, 30, 160}, {20, 150, 180}, {90, 90, 90}};
+  double xmax = 1;
+  for (const Curve& c : curves)
+    for (double x : by_wall ? c.wall : c.steps) xmax = std::max(xmax, x);
+  const cv::Rect plot(area.x + 50, area.y + 20, area.width - 70, area.height - 60);
+  cv::rectangle(img, plot, {0, 0, 0}, 1);
+  for (int k = 0; k <= 4; ++k) {
+    const int y = plot.y + plot.height - k * plot.height / 4;
+    cv::line(img, {plot.x, y}, {plot.x + plot.width, y}, {225, 225, 225}, 1);
+    cv::putText(img, fmt(k / 4.0), {area.x + 8, y + 4}, cv::FONT_HERSHEY_SIMPLEX, 0.4, {0, 0, 0}, 1, cv::LINE_AA);
+  }
+  char xmax_text[32];
+  std::snprintf(xmax_text, sizeof xmax_text, by_wall ? "%.0f s" : "%.3g", xmax);
+  cv::putText(img, xmax_text, {plot.x + plot.width - 60, plot.y + plot.height + 16}, cv::FONT_HERSHEY_SIMPLEX, 0.4, {0, 0, 0}, 1, cv::LINE_AA);
+  cv::putText(img, "0", {plot.x, plot.y + plot.height + 16}, cv::FONT_HERSHEY_SIMPLEX, 0.4, {0, 0, 0}, 1, cv::LINE_AA);
+  cv::putText(img, xlabel, {plot.x + plot.width / 2 - 60, plot.y + plot.height + 34}, cv::FONT_HERSHEY_SIMPLEX, 0.45, {0, 0, 0}, 1, cv::LINE_AA);
+  for (size_t i = 0; i < curves.size(); ++i) {
+    const Curve& c = curves[i];
+    const auto& xs = by_wall ? c.wall : c.steps;
+    std::vector<cv::Point> pts;
+    for (size_t k = 0; k < xs.size(); ++k)
+      pts.push_back({plot.x + static_cast<int>(xs[k] / xmax * plot.width),
+                     plot.y + plot.height - static_cast<int>(std::clamp(c.accuracy[k], 0.0, 1.0) * plot.height)});
+    if (pts.size() > 1) cv::polylines(img, pts, false, kColors[i % std::size(kColors)], 2, cv::LINE_AA);
+    cv::putText(img, c.label, {plot.x + 8, plot.y + 16 + 16 * static_cast<int>(i)}, cv::FONT_HERSHEY_SIMPLEX, 0.42,
+                kColors[i % std::size(kColors)], 1, cv::LINE_AA);
+  }
+}
+
+}  // namespace
+
+bool paper_cell(const std::string& label, const std::string& column, double* value) {
+  for (const PaperRow& p : kPaper) {
+    if (label != p.label) continue;
+    const double v[] = {p.easy_mt, p.easy_zsl, p.medium_mt, p.medium_zsl};
+    for (size_t i = 0; i < 4; ++i)
+      if (column == kColumns[i]) {
+        *value = v[i];
+        return true;
+      }
+  }
+  return false;
+}
+
+std::vector<TableRow> collect_table(const std::vector<std::string>& run_dirs) {
+  std::map<std::string, TableRow> rows;
+  for (const std::string& dir : run_dirs) {
+    const json run = read_json(dir + "/run.json");
+    const std::string label = run.at("label").get<std::string>();
+    TableRow& row = rows[label];
+    row.label = label;
+    for (const char* column : kColumns) {
+      const std::string path = dir + "/eval-" + column + ".json";
+      if (!file_exists(path)) continue;
+      const json e = read_json(path);
+      Cell& cell = row.cells[column];
+      cell.present = true;
+      cell.accuracy = e.at("accuracy").get<double>();
+      cell.low = e.at("ci95").at(0).get<double>();
+      cell.high = e.at("ci95").at(1).get<double>();
+      cell.episodes = e.at("episodes").get<int>();
+    }
+  }
+  std::vector<TableRow> out;
+  for (auto& [label, row] : rows) out.push_back(row);
+  std::stable_sort(out.begin(), out.end(), [](const TableRow& a, const TableRow& b) {
+    return paper_rank(a.label) != paper_rank(b.label) ? paper_rank(a.label) < paper_rank(b.label) : a.label < b.label;
+  });
+  return out;
+}
+
+std::string table_markdown(const std::vector<TableRow>& rows) {
+  std::ostringstream m;
+  m << "| Model | Easy MT | Easy ZSL | Medium MT | Medium ZSL |\n|---|---|---|---|---|\n";
+  for (const TableRow& r : rows) {
+    m << "| " << r.label;
+    for (const char* column : kColumns) {
+      m << " | ";
+      auto it = r.cells.find(column);
+      if (it != r.cells.end() && it->second.present)
+        m << fmt(it->second.accuracy) << " [" << fmt(it->second.low) << ", " << fmt(it->second.high) << "]";
+      else
+        m << "-";
+      double p;
+      if (paper_cell(r.label, column, &p)) m << " (paper " << fmt(p) << ")";
+    }
+    m << " |\n";
+  }
+  m << "\nAccuracy = fraction of greedy episodes that reach the correct object, with its 95% Wilson interval; "
+       "(paper x) = the seed paper's Table 1.\n";
+  return m.str();
+}
+
+std::string table_csv(const std::vector<TableRow>& rows) {
+  std::ostringstream m;
+  m << "model,column,accuracy,ci_low,ci_high,episodes,paper\n";
+  for (const TableRow& r : rows)
+    for (const char* column : kColumns) {
+      auto it = r.cells.find(column);
+      double p = 0;
+      const bool has_paper = paper_cell(r.label, column, &p);
+      if ((it == r.cells.end() || !it->second.present) && !has_paper) continue;
+      m << '"' << r.label << "\"," << column << ",";
+      if (it != r.cells.end() && it->second.present)
+        m << it->second.accuracy << "," << it->second.low << "," << it->second.high << "," << it->second.episodes;
+      else
+        m << ",,,";
+      m << "," << (has_paper ? std::to_string(p) : "") << "\n";
+    }
+  return m.str();
+}
+
+std::vector<std::string> plot_learning_curves(const std::vector<std::string>& run_dirs, const std::string& out_dir) {
+  std::map<std::string, std::vector<Curve>> by_difficulty;
+  for (const std::string& dir : run_dirs) {
+    const json run = read_json(dir + "/run.json");
+    by_difficulty[run.at("difficulty").get<std::string>()].push_back(read_curve(dir, run.at("label").get<std::string>()));
+  }
+  std::vector<std::string> written;
+  for (const auto& [difficulty, curves] : by_difficulty) {
+    cv::Mat img(360, 1000, CV_8UC3, cv::Scalar(255, 255, 255));
+    cv::putText(img, "Train accuracy (last 200 episodes), " + difficulty, {20, 16}, cv::FONT_HERSHEY_SIMPLEX, 0.5, {0, 0, 0}, 1, cv::LINE_AA);
+    draw_panel(img, {0, 20, 500, 340}, curves, false, "env steps");
+    draw_panel(img, {500, 20, 500, 340}, curves, true, "wall time");
+    const std::string path = out_dir + "/figure5-" + difficulty + ".png";
+    if (!cv::imwrite(path, img)) throw std::runtime_error("cannot write '" + path + "'");
+    written.push_back(path);
+  }
+  return written;
+}
+
+}  // namespace langground::trainer

@@ -1,0 +1,162 @@
+// train-policy and eval as library calls (the commands parse flags and call these).
+#include <sys/stat.h>
+
+#include <algorithm>
+#include <cstdio>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <thread>
+
+#include "trainer/checkpoint.h"
+#include "trainer/encoder.h"
+#include "trainer/policy/a3c.h"
+#include "trainer/policy/policy_runs.h"
+#include "trainer/policy/scripted_agent.h"
+#include "trainer/policy/sdk_env_batch.h"
+#include "trainer/torch_runtime.h"
+
+namespace langground::trainer {
+
+namespace {
+
+std::string fixed3(double v) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%.3f", v);
+  return b;
+}
+
+std::string derived_label(const std::string& encoder, const std::string& ckpt) {
+  if (encoder == "conv") return "A3C-GA";
+  std::ostringstream m;
+  const double beta = load_checkpoint(ckpt).progress.beta;
+  if (encoder == "vae") m << "VAE, beta = " << beta;
+  else m << "beta-DRAW, beta = " << beta;
+  return m.str();
+}
+
+EnvOptions env_options(const std::string& scenario, const std::string& difficulty, const std::string& split,
+                       int width, int height, uint64_t seed, double living) {
+  EnvOptions e;
+  e.scenario = scenario;
+  e.difficulty = difficulty;
+  e.split = split;
+  e.width = width;
+  e.height = height;
+  e.seed = seed;
+  e.living_reward = living;
+  return e;
+}
+
+}  // namespace
+
+void train_policy(Client& client, const TrainPolicyOptions& o) {
+  init_torch_runtime(0);
+  if (o.out_dir.empty()) throw std::invalid_argument("train-policy needs an output directory (--out)");
+  PolicyBundle bundle;
+  bundle.vocab = Vocabulary::from_instructions(train_instructions(o.scenario_file));
+  PolicyConfig pc;
+  pc.encoder = o.encoder;
+  pc.vocab_size = bundle.vocab.size();
+  std::shared_ptr<const Encoder> encoder;
+  int width = 300, height = 168;
+  if (pc.uses_latent()) {
+    if (o.encoder_checkpoint.empty())
+      throw std::invalid_argument("--encoder " + o.encoder + " needs --encoder-ckpt (a train-draw checkpoint)");
+    encoder = std::make_shared<const Encoder>(o.encoder_checkpoint);
+    if (encoder->config().kind != o.encoder)
+      throw std::invalid_argument("--encoder " + o.encoder + " but '" + o.encoder_checkpoint + "' holds a " +
+                                  encoder->config().kind + " model");
+    pc.latent_dim = encoder->latent_dim();
+    width = static_cast<int>(encoder->config().width);
+    height = static_cast<int>(encoder->config().height);
+    bundle.encoder_checkpoint = o.encoder_checkpoint;
+  }
+  bundle.net = make_policy(pc);
+  A3CConfig cfg;
+  cfg.workers = o.workers;
+  cfg.envs_per_worker = o.envs_per_worker;
+  cfg.rollout = o.rollout;
+  cfg.threads_per_worker = o.threads_per_worker;
+  cfg.tau = o.tau;
+  cfg.lr = o.lr;
+  cfg.entropy_coef = o.entropy;
+  cfg.optimizer = o.optimizer;
+  cfg.total_steps = o.total_steps;
+  cfg.seed = o.seed;
+  cfg.out_dir = o.out_dir;
+  cfg.log_every_s = o.log_every_s;
+  A3CTrainer trainer(cfg, bundle, encoder);
+  auto factory = [&](int w) -> std::unique_ptr<EnvBatch> {
+    const uint64_t seed = o.seed * 1000003ull + static_cast<uint64_t>(w) * o.envs_per_worker;
+    return std::make_unique<SdkEnvBatch>(client, o.envs_per_worker,
+                                         env_options(o.scenario, o.difficulty, "train", width, height, seed, o.living_reward));
+  };
+  const std::string label = o.label.empty() ? derived_label(o.encoder, o.encoder_checkpoint) : o.label;
+  std::printf("train-policy: %s on %s, %d workers x %d envs, %lld env steps, frames %dx%d\n", label.c_str(),
+              o.difficulty.c_str(), o.workers, o.envs_per_worker, static_cast<long long>(o.total_steps), width, height);
+  TrainCounters c = trainer.train(factory);
+  // The run's description, read back by eval and report.
+  nlohmann::json run = {{"label", label}, {"encoder", o.encoder}, {"encoder_checkpoint", o.encoder_checkpoint},
+                        {"difficulty", o.difficulty}, {"scenario", o.scenario}, {"seed", o.seed},
+                        {"env_steps", c.env_steps}, {"episodes", c.episodes}, {"wall_seconds", c.wall_seconds},
+                        {"steps_per_second", c.env_steps / std::max(1e-9, c.wall_seconds)}};
+  write_file_atomically(o.out_dir + "/run.json", run.dump(1) + "\n");
+  std::printf("train-policy: %lld env steps in %.0f s (%.0f steps/s), %lld episodes, checkpoint %s/policy.pt\n",
+              static_cast<long long>(c.env_steps), c.wall_seconds, c.env_steps / std::max(1e-9, c.wall_seconds),
+              static_cast<long long>(c.episodes), o.out_dir.c_str());
+}
+
+EvalResult evaluate_policy(Client& client, const EvalOptions& o) {
+  init_torch_runtime(0);
+  if (o.split != "train" && o.split != "test") throw std::invalid_argument("--split " + o.split + ": expected train or test");
+  PolicyBundle bundle;
+  std::shared_ptr<const Encoder> encoder;
+  int width = 300, height = 168;
+  ActionChooser choose;
+  if (o.agent == "oracle") {
+    choose = oracle_actions;
+    width = height = 64;
+  } else if (o.agent == "policy") {
+    if (o.policy.empty()) throw std::invalid_argument("eval needs --policy DIR/policy.pt (or --agent oracle)");
+    bundle = load_policy_checkpoint(o.policy);
+    if (bundle.net->config().uses_latent()) {
+      encoder = std::make_shared<const Encoder>(bundle.encoder_checkpoint);
+      width = static_cast<int>(encoder->config().width);
+      height = static_cast<int>(encoder->config().height);
+    }
+    bundle.net->eval();
+    choose = greedy_policy(*bundle.net, bundle.vocab, encoder.get(), static_cast<size_t>(o.envs));
+  } else {
+    throw std::invalid_argument("--agent " + o.agent + ": expected policy or oracle");
+  }
+  SdkEnvBatch envs(client, o.envs, env_options(o.scenario, o.difficulty, o.split, width, height, o.seed, 0.0));
+  std::unique_ptr<VideoRecorder> videos;
+  StepRecorder record;
+  if (o.videos > 0) {
+    ::mkdir(o.video_dir.c_str(), 0755);
+    videos = std::make_unique<VideoRecorder>(o.video_dir, o.videos);
+    record = [&](const StepResult& b, int a, const StepResult& after) { (*videos)(b, a, after); };
+  }
+  EvalResult r = run_episodes(envs, o.episodes, o.seed, choose, record);
+  if (!o.out.empty()) write_file_atomically(o.out, r.to_json() + "\n");
+  return r;
+}
+
+std::string describe(const EvalResult& r, const std::string& title, int lines) {
+  std::ostringstream m;
+  m << title << ": accuracy " << fixed3(r.accuracy) << " [95% CI " << fixed3(r.ci_low) << ", "
+    << fixed3(r.ci_high) << "] over " << r.episodes << " episodes, mean reward " << fixed3(r.mean_reward)
+    << ", mean length " << fixed3(r.mean_steps) << " steps\n";
+  std::vector<std::pair<double, std::string>> worst;
+  for (const auto& [text, s] : r.per_instruction)
+    worst.push_back({static_cast<double>(s.successes) / std::max(1, s.episodes), text});
+  std::sort(worst.begin(), worst.end());
+  for (int i = 0; i < lines && i < static_cast<int>(worst.size()); ++i) {
+    const InstructionScore& s = r.per_instruction.at(worst[i].second);
+    m << "  " << fixed3(worst[i].first) << "  (" << s.successes << "/" << s.episodes << ")  " << worst[i].second << "\n";
+  }
+  return m.str();
+}
+
+}  // namespace langground::trainer
