@@ -202,8 +202,11 @@ EglContext::EglContext() : display_(EglDisplay::acquire()) {
                             EGL_CONTEXT_OPENGL_PROFILE_MASK,
                             EGL_CONTEXT_OPENGL_CORE_PROFILE_BIT,
                             EGL_NONE};
-  EGLContext ctx = eglCreateContext(display_->handle(), display_->config(), EGL_NO_CONTEXT, attribs);
-  if (ctx == EGL_NO_CONTEXT) throw_egl("eglCreateContext(OpenGL 3.3 core) on " + display_->description());
+  EGLContext ctx =
+      eglCreateContext(display_->handle(), display_->config(), EGL_NO_CONTEXT, attribs);
+  if (ctx == EGL_NO_CONTEXT) {
+    throw_egl("eglCreateContext(OpenGL 3.3 core) on " + display_->description());
+  }
   context_ = ctx;
   make_current();
   const auto* renderer = reinterpret_cast<const char*>(glGetString(GL_RENDERER));

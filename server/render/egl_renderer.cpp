@@ -197,13 +197,13 @@ void EglRenderer::create_textures() {
                              std::to_string(wall.height));
   }
   // Column-major data is a row-major texture of (height x width): texel (x, y) sits at (y, x).
-  wall_tex_ = upload_texture(GL_R8, GL_RED, wall.height, wall.width, wall.index.data(),
-                             "wall texture (R8)");
+  wall_tex_ = upload_texture(GL_R8UI, GL_RED_INTEGER, wall.height, wall.width, wall.index.data(),
+                             "wall texture (R8UI)");
 
   std::vector<uint8_t> flats(64 * 128);
   std::copy(a.floor.index.begin(), a.floor.index.end(), flats.begin());
   std::copy(a.ceiling.index.begin(), a.ceiling.index.end(), flats.begin() + 64 * 64);
-  flats_tex_ = upload_texture(GL_R8, GL_RED, 64, 128, flats.data(), "flats (R8)");
+  flats_tex_ = upload_texture(GL_R8UI, GL_RED_INTEGER, 64, 128, flats.data(), "flats (R8UI)");
 
   // Doom's light lookup palette[colormap[level][index]] as one RGBA8 table, texel (index, level).
   if (a.colormaps.size() < 256u * LightModel::kNumColormaps) {
@@ -266,8 +266,8 @@ void EglRenderer::create_textures() {
       }
     }
   }
-  sprites_tex_ = upload_texture(GL_RG8, GL_RG, atlas_width, std::max(atlas_rows, 1), atlas.data(),
-                                "sprite atlas (RG8)");
+  sprites_tex_ = upload_texture(GL_RG8UI, GL_RG_INTEGER, atlas_width, std::max(atlas_rows, 1),
+                                atlas.data(), "sprite atlas (RG8UI)");
 }
 
 void EglRenderer::create_wall_geometry() {
@@ -370,7 +370,9 @@ void EglRenderer::create_programs() {
   }
   const sim::Room& room = scenario_->room;
   for (GLuint program : {wall_program_, flat_program_, sprite_program_}) {
-    const char* name = program == wall_program_ ? "wall" : program == flat_program_ ? "flat" : "sprite";
+    const char* name = program == wall_program_   ? "wall"
+                       : program == flat_program_ ? "flat"
+                                                  : "sprite";
     glUseProgram(program);
     glUniform1i(gl_uniform(program, name, "u_lookup"), 3);
     if (program != sprite_program_) {  // sprites get their level per vertex

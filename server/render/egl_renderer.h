@@ -7,7 +7,7 @@
 // of camera.h (f_x = 150 W / 400, f_y = 180 H / 225, principal point at the centre, each kind of
 // surface at its own sampling phase; the off-axis projection matrices reproduce it exactly), Doom's
 // lighting of lighting.h (its formula per fragment, its start shade from lighting.h itself) and
-// the animation rule animation_frame(). Pictures are palette-indexed R8 textures read with
+// the animation rule animation_frame(). Pictures are palette-indexed R8UI textures read with
 // texelFetch; colour is palette[colormap[level][index]], looked up from one 256 x 32 RGBA table.
 //   - Walls: the four faces of the box, u along Doom's clockwise linedefs, v = ceiling - z.
 //   - Floor and ceiling: a full-screen pass behind the walls that ray-casts each pixel (as Doom's

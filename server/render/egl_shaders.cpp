@@ -2,27 +2,27 @@
 
 namespace langground::render {
 
-// Shared by every fragment shader: palette indices are stored as R8/RG8 texels (index / 255) and
-// turned back into integers; u_lookup is Doom's palette[colormap[level][index]] as a 256 x 32 table
+// Shared by every fragment shader: palette indices are integer (R8UI/RG8UI) texels; u_lookup is
+// Doom's palette[colormap[level][index]] (exact k/255 colours) as a 256 x 32 RGBA8 table
 // indexed by (index, level), so the light lookup is one fetch. The colormap level is lighting.h's
 //   level = clamp(floor(shade - min(max_diminish, visibility / depth)), 0, 31)
 // with shade = light_shade(light_level, kind) computed on the CPU by lighting.h itself; the
-// shaders are given 1 / depth (no division per pixel).
+// shaders pass 1 / depth (so the light costs no division).
 #define LANGGROUND_FRAGMENT_PROLOGUE                                                 \
   "#version 330 core\n"                                                              \
   "uniform sampler2D u_lookup;\n"                                                    \
   "uniform vec2 u_vis;  // (visibility, max diminish)\n"                             \
   "out vec4 o_color;\n"                                                              \
-  "// Texel coordinates that are exact integers in exact arithmetic (frequent in axis-aligned\n" \
-  "// views from integer positions) come out a rounding error low in float32; this nudge makes\n" \
-  "// floor() resolve them as exact arithmetic does. 1/4096 texel is far below any visible shift.\n" \
-  "const float kTexelBias = 1.0 / 4096.0;\n"                                           \
-  "int palette_index(float texel) { return int(texel * 255.0 + 0.5); }\n"           \
+  /* Texel coordinates that are exact integers in exact arithmetic (frequent in axis-aligned */ \
+  /* views from integer positions) come out a rounding error low in float32; this nudge makes */ \
+  /* floor() resolve them as exact arithmetic does; 1/4096 texel is far below a visible shift. */ \
+  "const float kTexelBias = 1.0 / 4096.0;\n"                                                    \
+  "int palette_index(uint texel) { return int(texel); }\n"           \
   "int light_level(float shade, float inverse_depth) {\n"                            \
   "  float diminish = min(u_vis.y, u_vis.x * inverse_depth);\n"                      \
   "  return clamp(int(floor(shade - diminish)), 0, 31);\n"                           \
   "}\n"                                                                              \
-  "vec4 shaded(float texel, int level) {\n"                                          \
+  "vec4 shaded(uint texel, int level) {\n"                                          \
   "  return texelFetch(u_lookup, ivec2(palette_index(texel), level), 0);\n"          \
   "}\n"
 
@@ -51,16 +51,16 @@ void main() {
 const char* const kWallFragmentShader = LANGGROUND_FRAGMENT_PROLOGUE R"glsl(
 in vec2 v_texcoord;
 flat in float v_shade;
-uniform sampler2D u_wall;  // texel (x, y) of the wall texture at (y, x): column-major data
+uniform usampler2D u_wall;  // texel (x, y) of the wall texture at (y, x): column-major data
 uniform vec2 u_wall_size;  // (width, height) in texels
 float wrap(float t, float n) { return t - n * floor(t / n); }
 void main() {
   vec2 t = floor(v_texcoord + kTexelBias);
 #ifdef WALL_SIZE_POW2
   ivec2 mask = ivec2(u_wall_size) - 1;  // power-of-two sizes wrap by masking (two's complement)
-  float texel = texelFetch(u_wall, ivec2(t.yx) & mask.yx, 0).r;
+  uint texel = texelFetch(u_wall, ivec2(t.yx) & mask.yx, 0).r;
 #else
-  float texel = texelFetch(u_wall, ivec2(wrap(t.y, u_wall_size.y), wrap(t.x, u_wall_size.x)), 0).r;
+  uint texel = texelFetch(u_wall, ivec2(wrap(t.y, u_wall_size.y), wrap(t.x, u_wall_size.x)), 0).r;
 #endif
   o_color = shaded(texel, light_level(v_shade, gl_FragCoord.w));
 }
@@ -81,7 +81,7 @@ void main() {
 // (off > 0) or above is hit at view depth d = height / |off|, map point
 // eye + d * (forward + t * right); texel (floor(x) & 63, floor(-y) & 63), lit by d.
 const char* const kFlatFragmentShader = LANGGROUND_FRAGMENT_PROLOGUE R"glsl(
-uniform sampler2D u_flats;     // 64 x 128: floor in rows 0-63, ceiling in rows 64-127
+uniform usampler2D u_flats;     // 64 x 128: floor in rows 0-63, ceiling in rows 64-127
 uniform vec4 u_flat_camera;    // (cx, cy, 1 / fx, fy) of the flat sampling phase
 uniform vec2 u_eye_xy;
 uniform vec2 u_forward;        // (cos yaw, sin yaw)
@@ -97,7 +97,7 @@ void main() {
   vec2 ray = vec2(u_forward.x + t * u_forward.y, u_forward.y - t * u_forward.x);
   vec2 p = u_eye_xy + d * ray;
   ivec2 texel = ivec2(floor(vec2(p.x, -p.y) + kTexelBias)) & 63;  // two's complement ints
-  float index = texelFetch(u_flats, ivec2(texel.x, texel.y + (floor_plane ? 0 : 64)), 0).r;
+  uint index = texelFetch(u_flats, ivec2(texel.x, texel.y + (floor_plane ? 0 : 64)), 0).r;
   float inverse_depth = abs(dy) * (floor_plane ? u_planes.w : u_planes.z);
   o_color = shaded(index, light_level(u_flat_shade, inverse_depth));
 }
@@ -137,7 +137,7 @@ flat in vec2 v_columns;
 flat in ivec3 v_rows;
 flat in ivec4 v_patch;          // (atlas row of column 0, width, height, colormap level)
 flat in float v_depth;          // the sprite's view depth
-uniform sampler2D u_sprites;    // RG: (index, opaque); patch column x is atlas row v_patch.x + x
+uniform usampler2D u_sprites;   // RG: (index, opaque); patch column x is atlas row v_patch.x + x
 uniform vec2 u_wall_column;     // (cx, 1 / fx) of the wall sampling phase
 uniform vec2 u_eye_xy;
 uniform vec2 u_forward;
@@ -157,8 +157,8 @@ void main() {
                 v_patch.y - 1);
   int v = v_rows.x + (int(gl_FragCoord.y) - v_rows.z) * v_rows.y;
   int y = min(v >> 16, v_patch.z - 1);
-  vec2 texel = texelFetch(u_sprites, ivec2(y, v_patch.x + x), 0).rg;
-  if (texel.g < 0.5) discard;
+  uvec2 texel = texelFetch(u_sprites, ivec2(y, v_patch.x + x), 0).rg;
+  if (texel.g == 0u) discard;
   o_color = shaded(texel.r, v_patch.w);
 }
 )glsl";

@@ -1,5 +1,5 @@
 // GLSL 3.30 core sources of the EGL backend. Every texture is read with texelFetch (exact nearest
-// texels, no filtering, no mipmaps). Pictures are palette-indexed R8 textures; colour comes from
+// texels, no filtering, no mipmaps). Pictures are palette-indexed R8UI textures; colour comes from
 // Doom's lookup palette[colormap[level][index]] (one fetch from a table of it) with the colormap
 // level computed per fragment by lighting.h's formula. Each kind of surface is projected with its
 // own sampling phase from camera.h, exactly as the software backend samples it.

@@ -3,10 +3,11 @@
 //
 //   egl_render_bench [--frames N] [--sizes 64x64,160x120,300x168] [--backends egl,software]
 //
-// The states cycle through an Easy episode driven forward and turning (so sprites, walls and
-// flats all change), prepared before timing. Besides wall-clock frames/s it prints frames per
-// CPU-second of the rendering thread, which other load on a shared machine barely affects. The first 50 frames of each run are warm-up (shader
-// variants are compiled lazily by the driver) and are not timed.
+// The states are about 200 frames of Medium episodes (many seeds) driven forward and turning, so
+// sprites, walls and flats all change; they are prepared before timing. The first 50 frames of
+// each run are warm-up (the driver compiles shader variants lazily) and are not timed. Besides
+// wall-clock frames/s it prints frames per CPU-second of the rendering thread, which other load on
+// a shared machine barely affects (with LP_NUM_THREADS=0 llvmpipe rasterises in this thread).
 #include <time.h>
 
 #include <chrono>

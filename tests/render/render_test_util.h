@@ -4,6 +4,7 @@
 
 #include <memory>
 #include <stdexcept>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
