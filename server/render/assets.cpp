@@ -14,6 +14,10 @@ const Picture& Assets::sprite(const std::string& lump) const {
   return it->second;
 }
 
+std::string sprite_lump(const sim::ObjectClass& cls, const sim::SpriteFrame& frame) {
+  return cls.sprite + frame.letter + '0';
+}
+
 std::shared_ptr<const Assets> Assets::load(const std::string& wad_path, const sim::Scenario& scenario) {
   const Wad wad = Wad::open(wad_path);
   auto a = std::make_shared<Assets>();
@@ -30,7 +34,7 @@ std::shared_ptr<const Assets> Assets::load(const std::string& wad_path, const si
     if (c.frames.empty())
       throw std::runtime_error("assets from '" + wad_path + "': class '" + c.name + "' has no frames");
     for (const sim::SpriteFrame& f : c.frames) {
-      const std::string lump = c.sprite + f.letter + '0';
+      const std::string lump = sprite_lump(c, f);
       if (!a->sprites.count(lump)) a->sprites.emplace(lump, wad.sprite(lump));
     }
   }

@@ -47,6 +47,10 @@ struct Assets {
                                             const sim::Scenario& scenario);
 };
 
+// The lump of one animation frame of a class: sprite name + frame letter + '0' (rotation 0), e.g.
+// "TREDA0".
+std::string sprite_lump(const sim::ObjectClass& cls, const sim::SpriteFrame& frame);
+
 // The Freedoom IWAD path baked in at build time, overridable with LANGGROUND_WAD.
 std::string default_wad_path();
 

@@ -62,6 +62,10 @@ struct Camera {
   double screen_y(double pz, double forward) const { return cy - fy * (pz - z) / forward; }
 };
 
+// The first pixel (column or row) whose centre lies at or past image coordinate `edge`: a surface
+// spanning [a, b) covers pixels [first_pixel_from(a), first_pixel_from(b)).
+inline int first_pixel_from(double edge) { return int(std::ceil(edge - 0.5)); }
+
 // The camera for `state` at the given output size: eye at the agent, height
 // floor_z + eye_z(agent, eye_height, tic) (Doom's view bob), yaw = the agent's angle.
 Camera make_camera(const sim::EpisodeState& state, const sim::Scenario& scenario, int width,

@@ -13,6 +13,7 @@
 #include "server/render/egl_shaders.h"
 #include "server/render/lighting.h"
 #include "server/render/software_renderer.h"  // animation_frame: one animation rule
+#include "server/render/sprite_projection.h"
 
 namespace langground::render {
 namespace {
@@ -36,7 +37,8 @@ struct SpriteVertex {
 
 // A sprite patch placed in the atlas.
 struct AtlasPatch {
-  int row0 = 0, width = 0, height = 0, left_offset = 0, top_offset = 0;
+  int row0 = 0;  // atlas row of patch column 0
+  SpritePatch patch;
 };
 
 // One animation frame of a class (animation_frame() picks which is shown).
@@ -45,9 +47,21 @@ struct ClassFrame {
   bool bright = false;
 };
 
-// Doom skips things closer than MINZ (4 map units) in front of the view plane.
-constexpr double kMinSpriteDepth = 4.0;
+// Near clip plane of the wall projection (map units).
 constexpr float kNearPlane = 1.0f;
+
+// Vertex attribute `index` of the bound vertex array: `count` floats (or ints, read as integers
+// by the shader) at byte `offset` of a vertex of `stride` bytes in the bound buffer.
+void float_attribute(GLuint index, GLint count, size_t stride, size_t offset) {
+  glEnableVertexAttribArray(index);
+  glVertexAttribPointer(index, count, GL_FLOAT, GL_FALSE, static_cast<GLsizei>(stride),
+                        reinterpret_cast<void*>(offset));
+}
+void int_attribute(GLuint index, GLint count, size_t stride, size_t offset) {
+  glEnableVertexAttribArray(index);
+  glVertexAttribIPointer(index, count, GL_INT, static_cast<GLsizei>(stride),
+                         reinterpret_cast<void*>(offset));
+}
 
 class EglRenderer final : public Renderer {
  public:
@@ -236,7 +250,7 @@ void EglRenderer::create_textures() {
       throw std::runtime_error("EGL renderer: class '" + oc.name + "' has no sprite frames");
     }
     for (const sim::SpriteFrame& f : oc.frames) {
-      const std::string lump = oc.sprite + f.letter + '0';
+      const std::string lump = sprite_lump(oc, f);
       auto found = std::find(lumps.begin(), lumps.end(), lump);
       int patch = static_cast<int>(found - lumps.begin());
       if (found == lumps.end()) {
@@ -248,7 +262,7 @@ void EglRenderer::create_textures() {
         }
         lumps.push_back(lump);
         pictures.push_back(&p);
-        patches_.push_back({atlas_rows, p.width, p.height, p.left_offset, p.top_offset});
+        patches_.push_back({atlas_rows, sprite_patch(p)});
         atlas_rows += p.width;
         atlas_width = std::max(atlas_width, p.height);
       }
@@ -305,15 +319,9 @@ void EglRenderer::create_wall_geometry() {
   glBindBuffer(GL_ARRAY_BUFFER, wall_vbo_);
   glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(v.size() * sizeof(WallVertex)), v.data(),
                GL_STATIC_DRAW);
-  glEnableVertexAttribArray(0);
-  glVertexAttribPointer(0, 3, GL_FLOAT, GL_FALSE, sizeof(WallVertex),
-                        reinterpret_cast<void*>(offsetof(WallVertex, position)));
-  glEnableVertexAttribArray(1);
-  glVertexAttribPointer(1, 2, GL_FLOAT, GL_FALSE, sizeof(WallVertex),
-                        reinterpret_cast<void*>(offsetof(WallVertex, texcoord)));
-  glEnableVertexAttribArray(2);
-  glVertexAttribIPointer(2, 1, GL_INT, sizeof(WallVertex),
-                         reinterpret_cast<void*>(offsetof(WallVertex, kind)));
+  float_attribute(0, 3, sizeof(WallVertex), offsetof(WallVertex, position));
+  float_attribute(1, 2, sizeof(WallVertex), offsetof(WallVertex, texcoord));
+  int_attribute(2, 1, sizeof(WallVertex), offsetof(WallVertex, kind));
   // The flat pass has no vertex inputs, but core GL draws need a vertex array bound.
   glGenVertexArrays(1, &flat_vao_);
   gl_check("wall vertex buffer");
@@ -334,21 +342,11 @@ void EglRenderer::create_sprite_buffer() {
   glBufferData(GL_ARRAY_BUFFER,
                static_cast<GLsizeiptr>(sprite_vertices_.size() * sizeof(SpriteVertex)), nullptr,
                GL_DYNAMIC_DRAW);
-  glEnableVertexAttribArray(0);
-  glVertexAttribPointer(0, 2, GL_FLOAT, GL_FALSE, sizeof(SpriteVertex),
-                        reinterpret_cast<void*>(offsetof(SpriteVertex, corner)));
-  glEnableVertexAttribArray(1);
-  glVertexAttribPointer(1, 2, GL_FLOAT, GL_FALSE, sizeof(SpriteVertex),
-                        reinterpret_cast<void*>(offsetof(SpriteVertex, columns)));
-  glEnableVertexAttribArray(2);
-  glVertexAttribIPointer(2, 4, GL_INT, sizeof(SpriteVertex),
-                         reinterpret_cast<void*>(offsetof(SpriteVertex, patch)));
-  glEnableVertexAttribArray(3);
-  glVertexAttribPointer(3, 1, GL_FLOAT, GL_FALSE, sizeof(SpriteVertex),
-                        reinterpret_cast<void*>(offsetof(SpriteVertex, depth)));
-  glEnableVertexAttribArray(4);
-  glVertexAttribIPointer(4, 3, GL_INT, sizeof(SpriteVertex),
-                         reinterpret_cast<void*>(offsetof(SpriteVertex, rows)));
+  float_attribute(0, 2, sizeof(SpriteVertex), offsetof(SpriteVertex, corner));
+  float_attribute(1, 2, sizeof(SpriteVertex), offsetof(SpriteVertex, columns));
+  int_attribute(2, 4, sizeof(SpriteVertex), offsetof(SpriteVertex, patch));
+  float_attribute(3, 1, sizeof(SpriteVertex), offsetof(SpriteVertex, depth));
+  int_attribute(4, 3, sizeof(SpriteVertex), offsetof(SpriteVertex, rows));
   gl_check("sprite vertex buffer");
 }
 
@@ -467,11 +465,9 @@ void EglRenderer::set_view_uniforms(const Camera& cam) {
   glUniform2f(sprite_wall_column_, float(wall.cx), float(1.0 / wall.fx));
 }
 
-// Camera-facing sprites: the patch spans right offsets [-left_offset, width - left_offset] around
-// the object and heights [top_offset - height, top_offset] above the floor, at the object's view
-// depth, so it projects to a screen-aligned rectangle. They are emitted far to near (stable, so
-// equal depths keep slot order) and drawn in that order: nearer sprites cover farther ones as in
-// Doom's (and the software backend's) painter's order; the shader clips them by the walls.
+// Camera-facing sprites, placed by sprite_projection.h as in the software backend. They are
+// emitted far to near and drawn in that order: nearer sprites cover farther ones as in Doom's (and
+// the software backend's) painter's order; the shader clips them by the walls.
 int EglRenderer::fill_sprites(const sim::EpisodeState& state, const Camera& cam) {
   if (state.objects.size() > max_objects_) {
     throw std::invalid_argument("EGL renderer: state has " + std::to_string(state.objects.size()) +
@@ -486,20 +482,12 @@ int EglRenderer::fill_sprites(const sim::EpisodeState& state, const Camera& cam)
                               " classes");
     }
     const double depth = cam.forward_of(o.x, o.y);
-    if (depth < kMinSpriteDepth) continue;
-    // Insertion sort by decreasing depth: stable and allocation-free for a handful of objects.
-    size_t k = n++;
-    while (k > 0 && visible_[k - 1].depth < depth) {
-      visible_[k] = visible_[k - 1];
-      --k;
-    }
-    visible_[k] = {depth, &o};
+    if (depth < kSpriteNearClip) continue;
+    visible_[n++] = {depth, &o};
   }
+  sort_far_to_near(visible_.data(), n);
 
-  // Placement in double precision, as the software backend does it: the patch's edges project
-  // to x_left/x_right and y_top/y_bottom; it covers the pixels whose centres lie within them.
   const sim::Room& room = scenario_->room;
-  const Camera sc = cam.shifted(kSpritePhase);
   int drawn = 0;
   for (size_t i = 0; i < n; ++i) {
     const sim::PlacedObject& o = *visible_[i].object;
@@ -507,31 +495,17 @@ int EglRenderer::fill_sprites(const sim::EpisodeState& state, const Camera& cam)
     const sim::ObjectClass& cls = scenario_->classes[o.class_index];
     const ClassFrame& f = class_frames_[o.class_index][animation_frame(cls, state.tic)];
     const AtlasPatch& p = patches_[f.patch];
-    const double right = cam.right_of(o.x, o.y);
-    const double x_left = sc.screen_x(right - p.left_offset, depth);
-    const double x_right = sc.screen_x(right - p.left_offset + p.width, depth);
-    const double y_top = sc.screen_y(room.floor_z + p.top_offset, depth);
-    const double y_bottom = y_top + p.height * sc.fy / depth;
-    const int i0 = std::max(0, int(std::ceil(x_left - 0.5)));
-    const int i1 = std::min(width_, int(std::ceil(x_right - 0.5)));
-    const int j0 = std::max(0, int(std::ceil(y_top - 0.5)));
-    const int j1 = std::min(height_, int(std::ceil(y_bottom - 0.5)));
-    if (i0 >= i1 || j0 >= j1) continue;
-    const SurfaceKind kind = f.bright ? SurfaceKind::kBrightSprite : SurfaceKind::kSprite;
-    const int level = colormap_index(room.light_level, kind, depth);
+    const SpriteProjection sp = project_sprite(cam, cam.right_of(o.x, o.y), depth, room.floor_z, p.patch);
+    if (sp.empty()) continue;
+    const int level = sprite_colormap(room.light_level, f.bright, depth);
     // Window coordinates -> NDC (the framebuffer holds the image top row first).
-    const float l = float(2.0 * i0 / width_ - 1), r = float(2.0 * i1 / width_ - 1);
-    const float t = float(2.0 * j0 / height_ - 1), b = float(2.0 * j1 / height_ - 1);
-    // Rows: v in 16.16 fixed point from the first drawn row, stepped per row (Doom's dc_texturemid
-    // / dc_iscale), with the software backend's integers.
-    const double texels_per_row = depth / sc.fy;
-    const int64_t v_first = int64_t(std::floor((j0 + 0.5 - y_top) * texels_per_row * 65536.0));
-    const int64_t v_step = int64_t(std::llround(texels_per_row * 65536.0));
+    const float l = float(2.0 * sp.i0 / width_ - 1), r = float(2.0 * sp.i1 / width_ - 1);
+    const float t = float(2.0 * sp.j0 / height_ - 1), b = float(2.0 * sp.j1 / height_ - 1);
     const SpriteVertex base{{0.f, 0.f},
-                            {float(x_left), float(depth / sc.fx)},
-                            {p.row0, p.width, p.height, level},
+                            {float(sp.x_left), float(sp.texels_per_px_x)},
+                            {p.row0, p.patch.width, p.patch.height, level},
                             float(depth),
-                            {int32_t(v_first), int32_t(v_step), j0}};
+                            {int32_t(sp.v_first), int32_t(sp.dv), sp.j0}};
     SpriteVertex* out = sprite_vertices_.data() + 6 * drawn;
     const float corners[6][2] = {{l, t}, {r, t}, {r, b}, {l, t}, {r, b}, {l, b}};
     for (int k = 0; k < 6; ++k) {

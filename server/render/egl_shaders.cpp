@@ -104,11 +104,11 @@ void main() {
 )glsl";
 
 // Sprites: screen-aligned rectangles (a camera-facing patch projects to one), placed on the CPU
-// with camera.h's sprite sampling phase in double precision, exactly as the software backend
-// places them: the rectangle covers pixel columns [i0, i1) and rows [j0, j1), the first pixel
-// centres at or after the patch's projected left and top edges. Texture u is the pixel centre's
-// distance from the left edge in texels; texture v steps down the rows in 16.16 fixed point from
-// the first row, as in Doom (and the software backend), with the same integers.
+// by project_sprite() (sprite_projection.h), the software backend's own placement: the rectangle
+// covers pixel columns [i0, i1) and rows [j0, j1), the first pixel centres at or after the
+// patch's projected left and top edges. Texture u is the pixel centre's distance from the left
+// edge in texels; texture v steps down the rows in 16.16 fixed point from the first row, as in
+// Doom (and the software backend), with the same integers.
 const char* const kSpriteVertexShader = R"glsl(
 #version 330 core
 layout(location = 0) in vec2 a_corner;  // in normalised device coordinates

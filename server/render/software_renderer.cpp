@@ -12,13 +12,12 @@
 #endif
 
 #include "server/render/lighting.h"
+#include "server/render/sprite_projection.h"
 
 namespace langground::render {
 namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
-// Doom's near clip for things (MINZ = 4 map units).
-constexpr double kSpriteNearClip = 4.0;
 // Relative nudge of plane distances that only decides exact texel-boundary ties (see draw_flats).
 constexpr double kPlaneTieBias = 1e-9;
 // v modulo n in [0, n) (n > 0), also for negative v.
@@ -65,7 +64,7 @@ SoftwareRenderer::SoftwareRenderer(std::shared_ptr<const Assets> assets,
     if (cls.frames.empty()) throw std::invalid_argument("software renderer: class '" + cls.name + "' has no frames");
     ClassArt art;
     for (const sim::SpriteFrame& f : cls.frames)
-      art.frames.push_back({&assets_->sprite(cls.sprite + f.letter + '0'), f.tics, f.bright});
+      art.frames.push_back({&assets_->sprite(sprite_lump(cls, f)), f.tics, f.bright});
     art_.push_back(std::move(art));
   }
 
@@ -117,10 +116,7 @@ void SoftwareRenderer::render(const sim::EpisodeState& state, uint8_t* rgb) {
     const FrameRef* f = &art_[o.class_index].frames[animation_frame(cls, state.tic)];
     vis_.push_back({depth, cam.right_of(o.x, o.y), f});
   }
-  // Far to near. Insertion sort: stable (equal depths keep the slot order), allocation-free, and
-  // the list is a handful of things.
-  for (size_t i = 1; i < vis_.size(); ++i)
-    for (size_t j = i; j > 0 && vis_[j - 1].depth < vis_[j].depth; --j) std::swap(vis_[j - 1], vis_[j]);
+  sort_far_to_near(vis_.data(), vis_.size());
   for (const VisSprite& vs : vis_) draw_sprite(cam, vs, rgb);
 }
 
@@ -156,8 +152,8 @@ void SoftwareRenderer::cast_walls(const Camera& cam) {
     c.rgb = light_rgb(colormap_index(room.light_level, kind, s));
     const double y_top = wall_cy - cam.fy * ceil_h / s;
     const double y_bot = wall_cy + cam.fy * floor_h / s;
-    c.top = std::clamp(int(std::ceil(y_top - 0.5)), 0, H);
-    c.bottom = std::clamp(int(std::ceil(y_bot - 0.5)), c.top, H);
+    c.top = std::clamp(first_pixel_from(y_top), 0, H);
+    c.bottom = std::clamp(first_pixel_from(y_bot), c.top, H);
     // Top-pegged: v = (ceiling - z) mod height, z at the row centre, in 16.16 fixed point.
     const double v0 = ceil_h + wall_row_off_[std::min(c.top, H - 1)] * s;
     c.v = int64_t(std::floor(v0 * 65536.0)) + (int64_t(tex.height) << 24);
@@ -311,38 +307,25 @@ void SoftwareRenderer::draw_walls(uint8_t* rgb) const {
   }
 }
 
-void SoftwareRenderer::draw_sprite(const Camera& view, const VisSprite& vs, uint8_t* rgb) const {
-  const Camera cam = view.shifted(kSpritePhase);
+void SoftwareRenderer::draw_sprite(const Camera& cam, const VisSprite& vs, uint8_t* rgb) const {
   const Picture& pic = *vs.frame->picture;
   const sim::Room& room = scenario_->room;
-  const double s = vs.depth;
-  const double x_left = cam.screen_x(vs.right - pic.left_offset, s);
-  const double x_right = cam.screen_x(vs.right - pic.left_offset + pic.width, s);
-  const double y_top = cam.screen_y(room.floor_z + pic.top_offset, s);
-  const double y_bottom = y_top + pic.height * cam.fy / s;
-  const int i0 = std::max(0, int(std::ceil(x_left - 0.5)));
-  const int i1 = std::min(width_, int(std::ceil(x_right - 0.5)));
-  const int j0 = std::max(0, int(std::ceil(y_top - 0.5)));
-  const int j1 = std::min(height_, int(std::ceil(y_bottom - 0.5)));
-  if (i0 >= i1 || j0 >= j1) return;
+  const SpriteProjection sp = project_sprite(cam, vs.right, vs.depth, room.floor_z, sprite_patch(pic));
+  if (sp.empty()) return;
 
-  const uint32_t* light = light_rgb(colormap_index(
-      room.light_level, vs.frame->bright ? SurfaceKind::kBrightSprite : SurfaceKind::kSprite, s));
-  const double texels_per_px_x = s / cam.fx, texels_per_px_y = s / cam.fy;
-  // Texture v in 16.16 fixed point, stepped per row.
-  const int64_t v_first = int64_t(std::floor((j0 + 0.5 - y_top) * texels_per_px_y * 65536.0));
-  const int64_t dv = int64_t(std::llround(texels_per_px_y * 65536.0));
-  const float sf = float(s);
+  const uint32_t* light = light_rgb(sprite_colormap(room.light_level, vs.frame->bright, vs.depth));
+  const int64_t dv = sp.dv;
+  const float sf = float(vs.depth);
   const size_t stride = 3 * size_t(width_);
   const int last = pic.height - 1;
-  for (int x = i0; x < i1; ++x) {
+  for (int x = sp.i0; x < sp.i1; ++x) {
     if (wall_depth_[x] <= sf) continue;  // behind the wall in this column
-    const int u = std::clamp(int((x + 0.5 - x_left) * texels_per_px_x), 0, pic.width - 1);
+    const int u = std::clamp(int((x + 0.5 - sp.x_left) * sp.texels_per_px_x), 0, pic.width - 1);
     const uint8_t* const col = pic.index.data() + size_t(u) * pic.height;
     const uint8_t* const opq = pic.opaque.data() + size_t(u) * pic.height;
-    uint8_t* p = rgb + j0 * stride + 3 * size_t(x);
-    int64_t v = v_first;
-    for (int y = j0; y < j1; ++y, v += dv, p += stride) {
+    uint8_t* p = rgb + sp.j0 * stride + 3 * size_t(x);
+    int64_t v = sp.v_first;
+    for (int y = sp.j0; y < sp.j1; ++y, v += dv, p += stride) {
       const int tv = std::min(int(v >> 16), last);
       if (opq[tv]) put3(p, light[col[tv]]);
     }

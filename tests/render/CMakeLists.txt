@@ -2,6 +2,7 @@ set(RENDER_TEST_SOURCES
   wad_test.cpp
   assets_test.cpp
   camera_lighting_test.cpp
+  sprite_projection_test.cpp
   software_renderer_test.cpp
   fidelity_test.cpp
   cli_test.cpp

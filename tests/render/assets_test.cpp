@@ -28,6 +28,16 @@ TEST(Assets, LoadsEverythingTheScenarioUses) {
   EXPECT_EQ(a->colormap(1), a->colormaps.data() + 256);
 }
 
+TEST(Assets, SpriteLumpIsNameFrameLetterAndRotationZero) {
+  const sim::Scenario& sc = *testing::scenario();
+  const int c = sc.find_class("BlueTorch");
+  ASSERT_GE(c, 0);
+  const sim::ObjectClass& torch = sc.classes[c];
+  ASSERT_GE(torch.frames.size(), 2u);
+  EXPECT_EQ(sprite_lump(torch, torch.frames[0]), "TBLUA0");
+  EXPECT_EQ(sprite_lump(torch, torch.frames[1]), "TBLUB0");
+}
+
 TEST(Assets, UnknownSpriteIsAnError) {
   try {
     testing::assets()->sprite("NOPEA0");

@@ -162,12 +162,7 @@ class EglAgreement : public ::testing::TestWithParam<std::pair<int, int>> {};
 
 TEST_P(EglAgreement, MatchesTheSoftwareBackend) {
   const auto [w, h] = GetParam();
-  std::unique_ptr<Renderer> gl;
-  try {
-    gl = make_egl_renderer(rt::assets(), rt::scenario(), w, h);
-  } catch (const std::runtime_error& e) {
-    GTEST_SKIP() << "EGL cannot start here: " << e.what();
-  }
+  REQUIRE_EGL_RENDERER(gl, w, h);
   auto sw = make_renderer(Backend::kSoftware, rt::assets(), rt::scenario(), w, h);
   std::vector<uint8_t> a(size_t(w) * h * 3), b(a.size());
   double worst_frac = 0, worst_mean = 0;
@@ -206,12 +201,7 @@ INSTANTIATE_TEST_SUITE_P(Sizes, EglAgreement,
 // further back, or half a turn-tic rotated, fails it.
 TEST(EglAgreementSensitivity, MismatchIsDetected) {
   const int w = 160, h = 120;
-  std::unique_ptr<Renderer> gl;
-  try {
-    gl = make_egl_renderer(rt::assets(), rt::scenario(), w, h);
-  } catch (const std::runtime_error& e) {
-    GTEST_SKIP() << "EGL cannot start here: " << e.what();
-  }
+  REQUIRE_EGL_RENDERER(gl, w, h);
   auto sw = make_renderer(Backend::kSoftware, rt::assets(), rt::scenario(), w, h);
   std::vector<uint8_t> a(size_t(w) * h * 3), b(a.size());
   const sim::EpisodeState s = rt::reference_state();

@@ -50,12 +50,7 @@ namespace {
 namespace rt = langground::render::testing;
 
 TEST(EglRendererAllocation, RenderAllocatesNothing) {
-  std::unique_ptr<Renderer> r;
-  try {
-    r = make_egl_renderer(rt::assets(), rt::scenario(), 160, 120);
-  } catch (const std::runtime_error& e) {
-    GTEST_SKIP() << "EGL cannot start here: " << e.what();
-  }
+  REQUIRE_EGL_RENDERER(r, 160, 120);
   // Several kinds of frame: objects in view, none in view, near and far, animated.
   std::vector<sim::EpisodeState> states;
   sim::EnvConfig cfg;

@@ -20,20 +20,6 @@ namespace {
 
 namespace rt = langground::render::testing;
 
-std::unique_ptr<Renderer> egl_or_null(int w, int h, std::string* why) {
-  try {
-    return make_egl_renderer(rt::assets(), rt::scenario(), w, h);
-  } catch (const std::runtime_error& e) {
-    *why = e.what();
-    return nullptr;
-  }
-}
-
-#define REQUIRE_EGL_RENDERER(r, w, h)                 \
-  std::string egl_reason_##r;                         \
-  auto r = egl_or_null(w, h, &egl_reason_##r);        \
-  if (!r) GTEST_SKIP() << "EGL cannot start here: " << egl_reason_##r
-
 TEST(EglRenderer, RejectsSizesOutsideTheRangeNamingThem) {
   for (auto [w, h] : {std::pair{kMinSize - 1, 64}, std::pair{64, kMaxSize + 1}, std::pair{0, 0}}) {
     try {

@@ -8,6 +8,10 @@
 #include <vector>
 
 #include "server/render/assets.h"
+#include "server/render/renderer.h"
+#ifdef LANGGROUND_HAVE_EGL
+#include "server/render/egl_renderer.h"
+#endif
 #include "server/sim/env.h"
 #include "server/sim/scenario.h"
 
@@ -44,5 +48,24 @@ inline sim::EpisodeState easy_state(const std::vector<std::string>& classes) {
 inline sim::EpisodeState reference_state() {
   return easy_state({"BlueTorch", "ShortRedColumn", "GreenArmor", "TallGreenColumn", "RedCard"});
 }
+
+#ifdef LANGGROUND_HAVE_EGL
+// An EGL renderer of the benchmark scenario, or null (with the reason in *why) where EGL cannot
+// start on this machine.
+inline std::unique_ptr<Renderer> egl_renderer_or_null(int w, int h, std::string* why) {
+  try {
+    return make_egl_renderer(assets(), scenario(), w, h);
+  } catch (const std::runtime_error& e) {
+    *why = e.what();
+    return nullptr;
+  }
+}
+
+// In a test body: declares `r`, an EGL renderer of w x h, or skips the test where EGL cannot start.
+#define REQUIRE_EGL_RENDERER(r, w, h)                                             \
+  std::string egl_reason_##r;                                                     \
+  auto r = ::langground::render::testing::egl_renderer_or_null(w, h, &egl_reason_##r); \
+  if (!r) GTEST_SKIP() << "EGL cannot start here: " << egl_reason_##r
+#endif
 
 }  // namespace langground::render::testing

@@ -83,6 +83,15 @@ std::string temp_file(const std::string& name, const Bytes& bytes) {
   return path.string();
 }
 
+// The error of Wad::open on `bytes` written to a temporary file; it must name the file.
+std::string open_error(const std::string& name, const Bytes& bytes) {
+  const std::string path = temp_file(name, bytes);
+  const std::string msg = expect_error([&] { Wad::open(path); });
+  EXPECT_NE(msg.find(path), std::string::npos) << msg;
+  std::filesystem::remove(path);
+  return msg;
+}
+
 const Wad& freedoom() {
   static const Wad w = Wad::open(default_wad_path());
   return w;
@@ -175,11 +184,8 @@ TEST(Wad, MissingFileNamesIt) {
 TEST(Wad, BadMagic) {
   Bytes b = make_wad({{"A", {1, 2}}});
   b[0] = 'X';
-  const std::string path = temp_file("bad_magic.wad", b);
-  const std::string msg = expect_error([&] { Wad::open(path); });
-  EXPECT_NE(msg.find(path), std::string::npos) << msg;
+  const std::string msg = open_error("bad_magic.wad", b);
   EXPECT_NE(msg.find("bad magic 'XWAD'"), std::string::npos) << msg;
-  std::filesystem::remove(path);
 }
 
 TEST(Wad, TooShortAndTruncatedDirectory) {
@@ -187,11 +193,8 @@ TEST(Wad, TooShortAndTruncatedDirectory) {
             std::string::npos);
   Bytes b = make_wad({{"A", {1, 2}}, {"B", {3}}});
   b.resize(b.size() - 5);  // cut into the last directory entry
-  const std::string path = temp_file("truncated.wad", b);
-  const std::string msg = expect_error([&] { Wad::open(path); });
-  EXPECT_NE(msg.find(path), std::string::npos) << msg;
+  const std::string msg = open_error("truncated.wad", b);
   EXPECT_NE(msg.find("truncated directory"), std::string::npos) << msg;
-  std::filesystem::remove(path);
 }
 
 TEST(Wad, LumpOutOfRange) {
