@@ -39,6 +39,10 @@ if(LANGGROUND_WITH_DDS AND EXISTS ${CMAKE_SOURCE_DIR}/idl/CMakeLists.txt)
   add_subdirectory(idl)
   add_subdirectory(client_sdk)
 endif()
+if(LANGGROUND_WITH_TRAINER AND NOT LANGGROUND_WITH_DDS)
+  message(FATAL_ERROR "The trainer reaches its envs through the client SDK: LANGGROUND_WITH_TRAINER "
+                      "needs LANGGROUND_WITH_DDS=ON")
+endif()
 if(LANGGROUND_WITH_TRAINER AND EXISTS ${CMAKE_SOURCE_DIR}/trainer/CMakeLists.txt)
   # At the top so that the imported Torch targets are visible to trainer/ and tests/ alike.
   find_package(Torch REQUIRED)

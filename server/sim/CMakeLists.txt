@@ -6,6 +6,7 @@ add_library(langground_sim STATIC
   distractors.cpp
   scenario_validate.cpp
   scenario_store.cpp
+  atomic_file.cpp
 )
 target_include_directories(langground_sim PUBLIC ${PROJECT_SOURCE_DIR})
 target_compile_definitions(langground_sim PRIVATE LANGGROUND_DATA_DIR="${LANGGROUND_DATA_DIR}")

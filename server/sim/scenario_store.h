@@ -10,6 +10,7 @@
 #include <utility>
 #include <vector>
 
+#include "server/sim/atomic_file.h"
 #include "server/sim/scenario.h"
 
 namespace langground::sim {
@@ -75,9 +76,5 @@ class ScenarioStore {
 
 // Scenario names are file names too: 1-64 chars of [A-Za-z0-9_-]. Throws invalid_argument.
 void check_scenario_name(const std::string& name);
-
-// Writes `contents` to `path` atomically: a temp file in the same directory, fsync, rename, fsync
-// of the directory. A crash at any moment leaves either the old file or the new one.
-void write_file_atomically(const std::string& path, const std::string& contents);
 
 }  // namespace langground::sim

@@ -23,16 +23,13 @@ target_link_libraries(langground_policy
   PRIVATE nlohmann_json::nlohmann_json)
 
 # The phase-2 commands over the client SDK (linked into langground-train by trainer/CMakeLists.txt).
-if(TARGET langground_client)
-  add_library(langground_policy_sdk STATIC
-    sdk_env_batch.cpp
-    connection.cpp
-    train_policy.cpp
-    cmd_train_policy.cpp
-    cmd_eval.cpp
-    cmd_report.cpp
-    cmd_run.cpp
-  )
-  target_link_libraries(langground_policy_sdk PUBLIC langground_policy langground_client langground_sim
-    PRIVATE nlohmann_json::nlohmann_json)
-endif()
+add_library(langground_policy_sdk STATIC
+  sdk_env_batch.cpp
+  train_policy.cpp
+  cmd_train_policy.cpp
+  cmd_eval.cpp
+  cmd_report.cpp
+  cmd_run.cpp
+)
+target_link_libraries(langground_policy_sdk PUBLIC langground_policy langground_trainer_sdk
+  PRIVATE nlohmann_json::nlohmann_json)

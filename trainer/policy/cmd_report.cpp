@@ -4,7 +4,7 @@
 #include <sstream>
 
 #include "trainer/cli_args.h"
-#include "trainer/loss_curve.h"
+#include "server/sim/atomic_file.h"
 #include "trainer/policy/policy_commands.h"
 #include "trainer/policy/report.h"
 
@@ -26,8 +26,8 @@ int cmd_report(int argc, char** argv) {
   ::mkdir(out.c_str(), 0755);
   auto rows = collect_table(runs);
   const std::string md = table_markdown(rows);
-  write_file_atomically(out + "/table1.md", md);
-  write_file_atomically(out + "/table1.csv", table_csv(rows));
+  sim::write_file_atomically(out + "/table1.md", md);
+  sim::write_file_atomically(out + "/table1.csv", table_csv(rows));
   std::printf("%s\n", md.c_str());
   for (const std::string& f : plot_learning_curves(runs, out)) std::printf("written %s\n", f.c_str());
   std::printf("written %s/table1.md, %s/table1.csv\n", out.c_str(), out.c_str());

@@ -53,7 +53,9 @@ at::Tensor frames_to_tensor(const std::vector<StepResult>& batch) {
 at::Tensor policy_features(const std::vector<StepResult>& batch, const Encoder* encoder) {
   torch::NoGradGuard no_grad;
   at::Tensor frames = frames_to_tensor(batch);
-  if (encoder) return encoder->encode(frames);
+  // The encoder runs in inference mode; its output is copied into an ordinary tensor so that the
+  // policy's autograd graph may save it.
+  if (encoder) return encoder->encode(frames).clone();
   return frames.to(torch::kFloat32).div_(255.0);
 }
 

@@ -4,7 +4,7 @@
 #include <cstdint>
 #include <string>
 
-#include "trainer/policy/connection.h"
+#include "trainer/connection.h"
 #include "trainer/policy/evaluate.h"
 
 namespace langground::trainer {

@@ -8,6 +8,7 @@
 #include <sstream>
 #include <thread>
 
+#include "server/sim/atomic_file.h"
 #include "trainer/checkpoint.h"
 #include "trainer/encoder.h"
 #include "trainer/policy/a3c.h"
@@ -101,7 +102,7 @@ void train_policy(Client& client, const TrainPolicyOptions& o) {
                         {"difficulty", o.difficulty}, {"scenario", o.scenario}, {"seed", o.seed},
                         {"env_steps", c.env_steps}, {"episodes", c.episodes}, {"wall_seconds", c.wall_seconds},
                         {"steps_per_second", c.env_steps / std::max(1e-9, c.wall_seconds)}};
-  write_file_atomically(o.out_dir + "/run.json", run.dump(1) + "\n");
+  sim::write_file_atomically(o.out_dir + "/run.json", run.dump(1) + "\n");
   std::printf("train-policy: %lld env steps in %.0f s (%.0f steps/s), %lld episodes, checkpoint %s/policy.pt\n",
               static_cast<long long>(c.env_steps), c.wall_seconds, c.env_steps / std::max(1e-9, c.wall_seconds),
               static_cast<long long>(c.episodes), o.out_dir.c_str());
@@ -139,7 +140,7 @@ EvalResult evaluate_policy(Client& client, const EvalOptions& o) {
     record = [&](const StepResult& b, int a, const StepResult& after) { (*videos)(b, a, after); };
   }
   EvalResult r = run_episodes(envs, o.episodes, o.seed, choose, record);
-  if (!o.out.empty()) write_file_atomically(o.out, r.to_json() + "\n");
+  if (!o.out.empty()) sim::write_file_atomically(o.out, r.to_json() + "\n");
   return r;
 }
 

@@ -1,4 +1,4 @@
-#include "trainer/policy/connection.h"
+#include "trainer/connection.h"
 
 #include <unistd.h>
 

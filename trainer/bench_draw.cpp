@@ -1,0 +1,76 @@
+#include "trainer/bench_draw.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <vector>
+
+#include <ATen/CPUGeneratorImpl.h>
+#include <torch/torch.h>
+
+#include "trainer/latent_model.h"
+#include "trainer/torch_runtime.h"
+
+namespace langground::trainer {
+namespace {
+
+template <typename F>
+double median_seconds(int64_t warmup, int64_t iters, F&& f) {
+  for (int64_t i = 0; i < warmup; ++i) f();
+  std::vector<double> t;
+  for (int64_t i = 0; i < iters; ++i) {
+    const auto a = std::chrono::steady_clock::now();
+    f();
+    t.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - a).count());
+  }
+  std::sort(t.begin(), t.end());
+  return t[t.size() / 2];
+}
+
+}  // namespace
+
+BenchDrawResult bench_draw(const BenchDrawOptions& o) {
+  ModelConfig config;
+  config.kind = o.kind;
+  torch::manual_seed(0);
+  std::shared_ptr<LatentModel> model = make_model(config);
+  int64_t params = 0;
+  for (const auto& p : model->parameters()) params += p.numel();
+  std::printf("bench-draw: %s, T=%lld N=%lld LSTM %lld/%lld z=%lld, %.2f M parameters\n",
+              config.kind.c_str(), (long long)config.steps, (long long)config.glimpse,
+              (long long)config.enc_hidden, (long long)config.dec_hidden,
+              (long long)config.z_per_step, params / 1e6);
+  std::printf("threads: %d, flush denormals: %s\nBLAS: %s\n", torch_threads(),
+              flush_denormal_enabled() ? "on" : "off", blas_description().c_str());
+
+  BenchDrawResult r;
+  at::Generator gen = at::make_generator<at::CPUGeneratorImpl>(1);
+  {
+    const int64_t b = 64;
+    const at::Tensor x = at::rand({b, config.channels, config.height, config.width}, gen);
+    torch::optim::Adam opt(model->parameters(), torch::optim::AdamOptions(1e-3));
+    const double s = median_seconds(3, o.train_iters, [&] {
+      const LossTerms terms = loss_terms(model->forward(x, gen), 20.0);
+      opt.zero_grad();
+      terms.loss.backward();
+      model->finish_backward();
+      opt.step();
+    });
+    r.train_frames_per_s = b / s;
+    std::printf("train (fwd+bwd+Adam) batch %lld: %.1f ms/step, %.1f frames/s\n", (long long)b,
+                s * 1e3, r.train_frames_per_s);
+  }
+  model->eval();
+  const int64_t batches[3] = {1, 16, 64};
+  for (int i = 0; i < 3; ++i) {
+    const at::Tensor x = at::rand({batches[i], config.channels, config.height, config.width}, gen);
+    c10::InferenceMode guard;
+    const double s = median_seconds(3, o.encode_iters, [&] { model->encode_means(x); });
+    r.encode_frames_per_s[i] = batches[i] / s;
+    std::printf("encode batch %lld: %.2f ms/call, %.1f frames/s\n", (long long)batches[i], s * 1e3,
+                r.encode_frames_per_s[i]);
+  }
+  return r;
+}
+
+}  // namespace langground::trainer

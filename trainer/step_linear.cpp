@@ -1,0 +1,89 @@
+#include "trainer/step_linear.h"
+
+#include <ATen/ATen.h>
+#include <torch/autograd.h>
+
+namespace langground::trainer {
+namespace {
+
+using torch::autograd::AutogradContext;
+using torch::autograd::variable_list;
+
+struct StepLinearFn : torch::autograd::Function<StepLinearFn> {
+  static at::Tensor forward(AutogradContext* ctx, at::TensorList pieces, StepLinear* layer,
+                            int64_t step) {
+    at::Tensor x = layer->inputs_[step];
+    at::cat_out(x, pieces, 1);
+    std::vector<int64_t> widths;
+    for (const at::Tensor& p : pieces) widths.push_back(p.size(1));
+    ctx->saved_data["step"] = step;
+    ctx->saved_data["widths"] = widths;
+    ctx->saved_data["layer"] = int64_t(reinterpret_cast<intptr_t>(layer));
+    return at::addmm(layer->bias, x, layer->weight.t());
+  }
+
+  static variable_list backward(AutogradContext* ctx, variable_list grads) {
+    auto* layer = reinterpret_cast<StepLinear*>(intptr_t(ctx->saved_data["layer"].toInt()));
+    const int64_t step = ctx->saved_data["step"].toInt();
+    const auto widths = ctx->saved_data["widths"].toIntVector();
+    const at::Tensor g = grads[0];
+    layer->grads_[step].copy_(g);
+    layer->recorded_[size_t(step)] = true;
+    const at::Tensor gx = at::mm(g, layer->weight);
+    variable_list out;
+    int64_t offset = 0;
+    for (int64_t w : widths) {
+      out.push_back(gx.narrow(1, offset, w));
+      offset += w;
+    }
+    out.emplace_back();  // layer
+    out.emplace_back();  // step
+    return out;
+  }
+};
+
+}  // namespace
+
+StepLinear::StepLinear(int64_t in, int64_t out, double bound) : in_(in), out_(out) {
+  weight = register_parameter("weight", at::empty({out, in}).uniform_(-bound, bound));
+  bias = register_parameter("bias", at::empty({out}).uniform_(-bound, bound));
+}
+
+void StepLinear::begin(int64_t steps, int64_t batch, const at::TensorOptions& options) {
+  if (!at::GradMode::is_enabled()) return;
+  inputs_ = at::empty({steps, batch, in_}, options);
+  grads_ = at::empty({steps, batch, out_}, options);
+  recorded_.assign(size_t(steps), false);
+}
+
+at::Tensor StepLinear::forward(const std::vector<at::Tensor>& pieces, int64_t step) {
+  if (!at::GradMode::is_enabled() || !weight.requires_grad())
+    return at::addmm(bias, at::cat(pieces, 1), weight.t());
+  TORCH_CHECK(inputs_.defined() && step < inputs_.size(0) && pieces.at(0).size(0) == inputs_.size(1),
+              "StepLinear: begin() was not called for this pass");
+  return StepLinearFn::apply(at::TensorList(pieces), this, step);
+}
+
+void StepLinear::finish_backward() {
+  if (!inputs_.defined()) return;
+  // Steps whose output never reached the loss have no gradient; leave them out.
+  int64_t n = 0;
+  while (n < int64_t(recorded_.size()) && recorded_[size_t(n)]) ++n;
+  for (size_t t = size_t(n); t < recorded_.size(); ++t)
+    TORCH_CHECK(!recorded_[t], "StepLinear: gradients recorded for a non-contiguous set of steps");
+  if (n > 0) {
+    const at::Tensor x = inputs_.narrow(0, 0, n).reshape({-1, in_});
+    const at::Tensor g = grads_.narrow(0, 0, n).reshape({-1, out_});
+    at::NoGradGuard no_grad;
+    // The bias may already hold an autograd contribution (DRAW's first read uses it directly).
+    if (weight.grad().defined()) weight.mutable_grad().addmm_(g.t(), x);
+    else weight.mutable_grad() = at::mm(g.t(), x);
+    if (bias.grad().defined()) bias.mutable_grad().add_(g.sum(0));
+    else bias.mutable_grad() = g.sum(0);
+  }
+  inputs_ = at::Tensor();
+  grads_ = at::Tensor();
+  recorded_.clear();
+}
+
+}  // namespace langground::trainer

@@ -1,0 +1,206 @@
+#include "trainer/train_draw.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <numeric>
+#include <random>
+#include <stdexcept>
+#include <vector>
+
+#include <ATen/CPUGeneratorImpl.h>
+#include <torch/torch.h>
+
+#include "trainer/checkpoint.h"
+#include "trainer/dataset.h"
+#include "trainer/loss_curve.h"
+#include "trainer/torch_runtime.h"
+
+namespace langground::trainer {
+namespace fs = std::filesystem;
+
+std::string loss_csv_path(const std::string& checkpoint) {
+  return (fs::path(checkpoint).parent_path() / fs::path(checkpoint).stem()).string() + ".loss.csv";
+}
+std::string loss_png_path(const std::string& checkpoint) {
+  return (fs::path(checkpoint).parent_path() / fs::path(checkpoint).stem()).string() + ".loss.png";
+}
+
+namespace {
+
+std::string hms(double seconds) {
+  long s = long(std::max(0.0, seconds));
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%02ld:%02ld:%02ld", s / 3600, (s / 60) % 60, s % 60);
+  return buf;
+}
+
+// Distinct, reproducible streams per (seed, epoch, purpose).
+uint64_t stream_seed(uint64_t seed, int64_t epoch, uint64_t purpose) {
+  std::seed_seq seq{uint32_t(seed), uint32_t(seed >> 32), uint32_t(epoch), uint32_t(purpose)};
+  uint32_t out[2];
+  seq.generate(out, out + 2);
+  return (uint64_t(out[0]) << 32) | out[1];
+}
+
+std::string format_beta(double beta) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%g", beta);
+  return buf;
+}
+
+bool same_shape(const ModelConfig& a, const ModelConfig& b) { return a.to_json() == b.to_json(); }
+
+}  // namespace
+
+TrainDrawResult train_draw(const TrainDrawOptions& o) {
+  if (o.epochs <= 0) throw std::invalid_argument("train-draw: --epochs must be > 0, got " + std::to_string(o.epochs));
+  if (o.batch <= 0) throw std::invalid_argument("train-draw: --batch must be > 0, got " + std::to_string(o.batch));
+  if (!(o.lr > 0)) throw std::invalid_argument("train-draw: --lr must be > 0, got " + std::to_string(o.lr));
+  if (!(o.beta >= 0)) throw std::invalid_argument("train-draw: --beta must be >= 0, got " + std::to_string(o.beta));
+  if (o.out_path.empty()) throw std::invalid_argument("train-draw: --out is empty");
+  const fs::path out_dir = fs::absolute(o.out_path).parent_path();
+  if (!fs::is_directory(out_dir))
+    throw std::runtime_error("train-draw: the directory of --out (" + out_dir.string() + ") does not exist");
+
+  DatasetReader data(o.data_dir);
+  const DatasetInfo& info = data.info();
+  ModelConfig config = o.model;
+  config.channels = info.channels;
+  config.height = info.height;
+  config.width = info.width;
+  config.validate();
+  const std::string checksum = checksum_hex(info.checksum);
+
+  std::shared_ptr<LatentModel> model;
+  TrainProgress progress;
+  bool resumed = false;
+  if (fs::exists(o.out_path)) {
+    Checkpoint ck = load_checkpoint(o.out_path);
+    if (!same_shape(ck.model->config(), config))
+      throw std::runtime_error("train-draw: " + o.out_path + " holds a different model (" +
+                               ck.model->config().to_json() + ", asked for " + config.to_json() +
+                               "); pass another --out to start a new run");
+    if (ck.progress.beta != o.beta || ck.progress.data_checksum != checksum ||
+        ck.progress.seed != o.seed || ck.progress.batch != o.batch || ck.progress.lr != o.lr)
+      throw std::runtime_error(
+          "train-draw: " + o.out_path + " was trained with beta " + std::to_string(ck.progress.beta) +
+          ", seed " + std::to_string(ck.progress.seed) + ", batch " + std::to_string(ck.progress.batch) +
+          ", lr " + std::to_string(ck.progress.lr) + " on data " + ck.progress.data_checksum +
+          "; this run asks for beta " + std::to_string(o.beta) + ", seed " + std::to_string(o.seed) +
+          ", batch " + std::to_string(o.batch) + ", lr " + std::to_string(o.lr) + " on data " +
+          checksum + "; pass another --out to start a new run");
+    model = ck.model;
+    progress = ck.progress;
+    resumed = true;
+  } else {
+    torch::manual_seed(o.seed);
+    model = make_model(config);
+    progress.beta = o.beta;
+    progress.seed = o.seed;
+    progress.batch = o.batch;
+    progress.lr = o.lr;
+    progress.data_checksum = checksum;
+  }
+  model->train();
+  torch::optim::Adam optimizer(model->parameters(), torch::optim::AdamOptions(o.lr));
+  if (resumed) load_optimizer_state(o.out_path, optimizer);
+
+  std::vector<LossRow> rows = read_loss_csv(loss_csv_path(o.out_path));
+  rows.erase(std::remove_if(rows.begin(), rows.end(),
+                            [&](const LossRow& r) { return r.epoch > progress.epoch; }),
+             rows.end());
+
+  TrainDrawResult result;
+  result.epochs_done = progress.epoch;
+  result.steps = progress.step;
+  if (progress.epoch >= o.epochs) {
+    if (o.progress)
+      std::fprintf(stderr, "train-draw: %s already has %lld of %lld epochs; nothing to do\n",
+                   o.out_path.c_str(), (long long)progress.epoch, (long long)o.epochs);
+    return result;
+  }
+  if (o.progress && resumed)
+    std::fprintf(stderr, "train-draw: resuming %s after epoch %lld (step %lld)\n",
+                 o.out_path.c_str(), (long long)progress.epoch, (long long)progress.step);
+
+  const int64_t n = data.size();
+  const size_t frame_bytes = info.frame_bytes();
+  const int64_t steps_per_epoch = (n + o.batch - 1) / o.batch;
+  at::Tensor batch_u8 = at::empty({o.batch, config.channels, config.height, config.width}, at::kByte);
+  at::Tensor batch_f = at::empty(batch_u8.sizes(), at::kFloat);
+  std::vector<int64_t> order(n);
+
+  using clock = std::chrono::steady_clock;
+  const auto run_start = clock::now();
+  auto last_print = run_start;
+  int64_t frames_this_run = 0;
+  const int64_t epochs_to_run = o.epochs - progress.epoch;
+
+  for (int64_t epoch = progress.epoch + 1; epoch <= o.epochs; ++epoch) {
+    std::iota(order.begin(), order.end(), 0);
+    std::mt19937_64 shuffle_rng(stream_seed(o.seed, epoch, 1));
+    std::shuffle(order.begin(), order.end(), shuffle_rng);
+    at::Generator noise = at::make_generator<at::CPUGeneratorImpl>(stream_seed(o.seed, epoch, 2));
+    double sum_loss = 0, sum_recon = 0, sum_kl = 0;
+    const auto epoch_start = clock::now();
+    for (int64_t s = 0; s < steps_per_epoch; ++s) {
+      const int64_t first = s * o.batch, count = std::min(o.batch, n - first);
+      uint8_t* dst = batch_u8.data_ptr<uint8_t>();
+      for (int64_t i = 0; i < count; ++i)
+        std::memcpy(dst + size_t(i) * frame_bytes, data.frame(order[first + i]), frame_bytes);
+      at::Tensor x = batch_f.narrow(0, 0, count);
+      x.copy_(batch_u8.narrow(0, 0, count)).mul_(1.0f / 255.0f);
+
+      const ModelOutput out = model->forward(x, noise);
+      const LossTerms terms = loss_terms(out, o.beta);
+      optimizer.zero_grad();
+      terms.loss.backward();
+      model->finish_backward();
+      optimizer.step();
+      ++progress.step;
+      sum_loss += terms.loss.item<double>() * count;
+      sum_recon += terms.recon.item<double>() * count;
+      sum_kl += terms.kl.item<double>() * count;
+      frames_this_run += count;
+
+      const auto now = clock::now();
+      if (o.progress && (now - last_print > std::chrono::seconds(2) || s + 1 == steps_per_epoch)) {
+        last_print = now;
+        const double elapsed = std::chrono::duration<double>(now - run_start).count();
+        const double fps = frames_this_run / std::max(elapsed, 1e-9);
+        const double frames_left =
+            double(epochs_to_run) * double(n) - double(frames_this_run);
+        std::fprintf(stderr,
+                     "\repoch %lld/%lld step %lld/%lld loss %.2f (recon %.2f kl %.2f) "
+                     "%.0f frames/s ETA %s   ",
+                     (long long)epoch, (long long)o.epochs, (long long)(s + 1),
+                     (long long)steps_per_epoch, terms.loss.item<double>(),
+                     terms.recon.item<double>(), terms.kl.item<double>(), fps,
+                     hms(frames_left / std::max(fps, 1e-9)).c_str());
+      }
+    }
+    const double epoch_s = std::chrono::duration<double>(clock::now() - epoch_start).count();
+    progress.epoch = epoch;
+    save_checkpoint(o.out_path, *model, &optimizer, progress);
+    rows.push_back({epoch, progress.step, sum_loss / n, sum_recon / n, sum_kl / n,
+                    double(n) / std::max(epoch_s, 1e-9)});
+    write_loss_csv(loss_csv_path(o.out_path), rows);
+    plot_loss_png(loss_png_path(o.out_path), rows, o.beta,
+                  config.kind + " beta=" + format_beta(o.beta) + " (" +
+                      std::to_string(n) + " frames)");
+    if (o.progress) std::fputc('\n', stderr);
+    result.epochs_run++;
+    result.last_loss = sum_loss / n;
+  }
+  result.epochs_done = progress.epoch;
+  result.steps = progress.step;
+  result.frames_per_s =
+      frames_this_run / std::max(1e-9, std::chrono::duration<double>(clock::now() - run_start).count());
+  return result;
+}
+
+}  // namespace langground::trainer
