@@ -265,9 +265,11 @@ void A3CTrainer::Impl::run_worker(int w, EnvBatch& envs) {
     at::Tensor ins_all = local->embed_instructions(table.tokens(), table.lengths());
     std::vector<at::Tensor> logp_taken, entropies, value_t;
     finished.clear();
+    // Each observation is encoded once: the features of the step's result serve the next step
+    // (or the bootstrap) too.
+    at::Tensor feats = policy_features(*obs, encoder.get());
     for (int t = 0; t < T; ++t) {
       if (ins_all.size(0) < table.size()) ins_all = local->embed_instructions(table.tokens(), table.lengths());
-      at::Tensor feats = policy_features(*obs, encoder.get());
       PolicyStep out = local->step(feats, ins_all.index_select(0, ids), steps, state);
       at::Tensor logp = torch::log_softmax(out.logits, 1);
       at::Tensor probs = logp.exp();
@@ -292,13 +294,14 @@ void A3CTrainer::Impl::run_worker(int w, EnvBatch& envs) {
       }
       state = {out.next.h * mask, out.next.c * mask};
       std::tie(ids, steps) = id_of(*obs);
+      feats = policy_features(*obs, encoder.get());
     }
     // Bootstrap from the value of the state after the rollout.
     at::Tensor bootstrap;
     {
       torch::NoGradGuard ng;
       if (ins_all.size(0) < table.size()) ins_all = local->embed_instructions(table.tokens(), table.lengths());
-      bootstrap = local->step(policy_features(*obs, encoder.get()), ins_all.index_select(0, ids), steps, state).value;
+      bootstrap = local->step(feats, ins_all.index_select(0, ids), steps, state).value;
     }
     at::Tensor V = torch::stack(value_t);  // [T, E]
     {
