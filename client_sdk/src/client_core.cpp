@@ -1,0 +1,413 @@
+#include "client_sdk/src/client_core.h"
+
+#include <unistd.h>
+
+#include <algorithm>
+#include <random>
+
+#include <fastdds/dds/domain/DomainParticipant.hpp>
+#include <fastdds/dds/publisher/DataWriter.hpp>
+#include <fastdds/dds/publisher/Publisher.hpp>
+#include <fastdds/dds/subscriber/DataReader.hpp>
+#include <fastdds/dds/subscriber/SampleInfo.hpp>
+#include <fastdds/dds/subscriber/Subscriber.hpp>
+#include <fastdds/dds/topic/ContentFilteredTopic.hpp>
+#include <fastdds/dds/topic/Topic.hpp>
+
+#include "server/service/dds_participant.h"
+#include "server/service/id_filter.h"
+#include "server/service/wire_types.h"
+
+namespace langground::detail {
+
+namespace fdds = eprosima::fastdds::dds;
+static_assert(kProtocolVersion == wire::PROTOCOL_VERSION, "SDK and IDL protocol versions differ");
+
+namespace {
+
+uint64_t random_id() {
+  std::random_device rd;
+  uint64_t v = 0;
+  while (v == 0) v = ((static_cast<uint64_t>(rd()) << 32) ^ rd()) & ((1ull << 62) - 1);
+  return v;
+}
+
+std::string default_client_name() {
+  char host[256] = {0};
+  gethostname(host, sizeof host - 1);
+  return std::string("client@") + host + ":" + std::to_string(getpid());
+}
+
+ServerInfo to_info(const wire::ServerStatus& s) {
+  ServerInfo i;
+  i.id = s.server_id();
+  i.name = s.name();
+  i.protocol_version = s.protocol_version();
+  i.envs_open = s.envs_open();
+  i.capacity = s.capacity();
+  i.clients = s.clients();
+  i.workers = s.workers();
+  i.steps_served = s.steps_served();
+  i.steps_per_second = s.steps_per_second();
+  i.lease_ms = s.lease_ms();
+  return i;
+}
+
+}  // namespace
+
+ErrorCode from_wire(wire::ErrorCode c) {
+  switch (c) {
+    case wire::ERROR_NONE: return ErrorCode::kNone;
+    case wire::ERROR_VERSION_MISMATCH: return ErrorCode::kVersionMismatch;
+    case wire::ERROR_NOT_CONNECTED: return ErrorCode::kNotConnected;
+    case wire::ERROR_UNKNOWN_ENV: return ErrorCode::kUnknownEnv;
+    case wire::ERROR_NOT_OWNER: return ErrorCode::kNotOwner;
+    case wire::ERROR_INVALID_ACTION: return ErrorCode::kInvalidAction;
+    case wire::ERROR_INVALID_ARGUMENT: return ErrorCode::kInvalidArgument;
+    case wire::ERROR_EPISODE_OVER: return ErrorCode::kEpisodeOver;
+    case wire::ERROR_NOT_RESET: return ErrorCode::kNotReset;
+    case wire::ERROR_CAPACITY: return ErrorCode::kCapacity;
+    case wire::ERROR_BACKEND_UNAVAILABLE: return ErrorCode::kBackendUnavailable;
+    case wire::ERROR_UNKNOWN_REQUEST: return ErrorCode::kUnknownRequest;
+    case wire::ERROR_INTERNAL: return ErrorCode::kInternal;
+  }
+  return ErrorCode::kInternal;
+}
+
+void take_observation(wire::Observation& o, StepResult& out) {
+  Observation& ob = out.observation;
+  ob.rgb.swap(o.rgb());  // no copy; the sample keeps the old buffer for the next reply
+  ob.width = static_cast<int>(o.width());
+  ob.height = static_cast<int>(o.height());
+  ob.instruction = o.instruction();
+  ob.step = o.step();
+  out.reward = o.reward();
+  out.terminated = o.terminated();
+  out.truncated = o.truncated();
+  out.info.success = o.success();
+  out.info.episode = o.episode();
+  const wire::GroundTruth& t = o.truth();
+  GroundTruth& g = out.info.truth;
+  g.agent_x = t.agent().x();
+  g.agent_y = t.agent().y();
+  g.agent_angle_deg = t.agent().angle_deg();
+  g.objects.resize(t.objects().size());
+  for (size_t k = 0; k < t.objects().size(); ++k) {
+    const wire::ObjectTruth& s = t.objects()[k];
+    g.objects[k].class_index = s.class_index();
+    g.objects[k].class_name = s.class_name();
+    g.objects[k].x = s.x();
+    g.objects[k].y = s.y();
+  }
+  g.correct_slot = t.correct_slot();
+  g.correct_class = t.correct_class();
+  g.instruction_index = t.instruction_index();
+}
+
+ClientCore::ClientCore(const ClientOptions& options) : options_(options), id_(random_id()) {
+  if (options_.name.empty()) options_.name = default_client_name();
+  if (options_.embedded_server) {
+    EmbeddedServerOptions eo;
+    eo.domain = options_.domain;
+    eo.workers = options_.embedded_workers;
+    eo.profile_file = options_.profile_file;
+    embedded_ = std::make_unique<EmbeddedServer>(eo);
+  }
+  service::TransportOptions t;
+  t.domain = options_.domain;
+  t.profile_file = options_.profile_file;
+  t.profile_name = options_.profile_name;
+  t.participant_name = options_.name;
+  t.shm_segment_bytes = 2u << 20;  // a client sends only small requests
+  try {
+    participant_ = service::create_participant(t);
+  } catch (const std::exception& e) {
+    throw Error(std::string("langground client: ") + e.what());
+  }
+  service::register_wire_types(participant_);
+  service::register_id_filter(participant_);
+  auto* req_topic = participant_->create_topic(wire::REQUEST_TOPIC, "langground::wire::Request",
+                                               fdds::TOPIC_QOS_DEFAULT);
+  auto* rep_topic = participant_->create_topic(wire::REPLY_TOPIC, "langground::wire::Reply",
+                                               fdds::TOPIC_QOS_DEFAULT);
+  auto* st_topic = participant_->create_topic(wire::STATUS_TOPIC, "langground::wire::ServerStatus",
+                                              fdds::TOPIC_QOS_DEFAULT);
+  auto* pub = participant_->create_publisher(fdds::PUBLISHER_QOS_DEFAULT);
+  auto* sub = participant_->create_subscriber(fdds::SUBSCRIBER_QOS_DEFAULT);
+  if (!req_topic || !rep_topic || !st_topic || !pub || !sub) {
+    service::delete_participant(participant_);
+    throw Error("langground client: cannot create the DDS topics on domain " +
+                std::to_string(options_.domain));
+  }
+  // Replies for this client only (filtered at the server's writer where supported).
+  auto* mine = participant_->create_contentfilteredtopic(
+      "langground/reply/" + std::to_string(id_), rep_topic, "client_id = %0", {std::to_string(id_)},
+      service::kIdFilterClass);
+  fdds::TopicDescription* rep_desc = mine ? static_cast<fdds::TopicDescription*>(mine)
+                                          : static_cast<fdds::TopicDescription*>(rep_topic);
+  request_writer_ = pub->create_datawriter(req_topic, service::command_writer_qos(64));
+  reply_reader_ = sub->create_datareader(rep_desc, service::command_reader_qos(256), this,
+                                         fdds::StatusMask::data_available());
+  status_reader_ = sub->create_datareader(st_topic, service::status_reader_qos(), this,
+                                          fdds::StatusMask::data_available());
+  if (!request_writer_ || !reply_reader_ || !status_reader_) {
+    service::delete_participant(participant_);
+    throw Error("langground client: cannot create the DDS endpoints on domain " +
+                std::to_string(options_.domain));
+  }
+  heartbeat_thread_ = std::thread([this] { heartbeat_loop(); });
+}
+
+ClientCore::~ClientCore() {
+  {
+    std::lock_guard<std::mutex> lock(heartbeat_mutex_);
+    stopping_ = true;
+  }
+  heartbeat_cv_.notify_all();
+  if (heartbeat_thread_.joinable()) heartbeat_thread_.join();
+  // Tell every server we leave so our envs are freed now rather than at lease expiry.
+  std::vector<uint64_t> servers;
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    for (auto& [id, s] : sessions_) servers.push_back(id);
+  }
+  for (uint64_t s : servers) {
+    wire::Request bye;
+    bye.kind(wire::REQUEST_DISCONNECT);
+    send_oneway(bye, s);
+  }
+  if (!servers.empty() && request_writer_)
+    request_writer_->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(0, 500000000u));
+  if (reply_reader_) reply_reader_->set_listener(nullptr);
+  if (status_reader_) status_reader_->set_listener(nullptr);
+  { std::lock_guard<std::mutex> wait_for_listener(listener_mutex_); }
+  service::delete_participant(participant_);
+  embedded_.reset();
+}
+
+void ClientCore::on_data_available(fdds::DataReader* reader) {
+  std::lock_guard<std::mutex> lock(listener_mutex_);
+  fdds::SampleInfo info;
+  if (reader == reply_reader_) {
+    while (reader->take_next_sample(&reply_sample_, &info) == ReturnCode_t::RETCODE_OK)
+      if (info.valid_data && reply_sample_.client_id() == id_) on_reply(reply_sample_);
+  } else if (reader == status_reader_) {
+    while (reader->take_next_sample(&status_sample_, &info) == ReturnCode_t::RETCODE_OK) {
+      if (!info.valid_data) continue;
+      std::lock_guard<std::mutex> g(mutex_);
+      KnownServer& k = statuses_[status_sample_.server_id()];
+      k.info = to_info(status_sample_);
+      k.seen = std::chrono::steady_clock::now();
+      k.period_ms = std::max<uint32_t>(1, status_sample_.period_ms());
+      status_cv_.notify_all();
+    }
+  }
+}
+
+void ClientCore::on_reply(const wire::Reply& cr) {
+  wire::Reply& r = const_cast<wire::Reply&>(cr);  // our own sample: its frame buffer is swapped out
+  std::lock_guard<std::mutex> lock(mutex_);
+  Call* call = nullptr;
+  for (Call* c : calls_)
+    if (c->seq == r.seq() && c->server_id == r.server_id()) call = c;
+  if (!call || call->done) return;  // late reply of a call that timed out, or a heartbeat error
+  if (r.item() == wire::ITEM_WHOLE_REQUEST) {
+    call->error = from_wire(r.error());
+    call->message = r.message();
+    call->error_item = wire::ITEM_WHOLE_REQUEST;
+    call->done = true;
+    call->cv.notify_all();
+    return;
+  }
+  if (r.error() != wire::ERROR_NONE) {
+    if (call->error == ErrorCode::kNone) {
+      call->error = from_wire(r.error());
+      call->message = r.message();
+      call->error_item = r.item();
+    }
+  } else if (call->control) {
+    *call->control = r;
+  } else if (call->results) {
+    // The main observation, then the ones batched with it.
+    auto take = [&](uint32_t item, wire::Observation& o) {
+      if (item >= call->expected) return;
+      const uint32_t index = call->index_map ? call->index_map[item] : item;
+      take_observation(o, call->results[index]);
+    };
+    take(r.item(), r.obs());
+    const size_t more = std::min(r.more_items().size(), r.more_obs().size());
+    for (size_t k = 0; k < more; ++k) take(r.more_items()[k], r.more_obs()[k]);
+    call->received += more;
+  }
+  if (++call->received >= call->expected) {
+    call->done = true;
+    call->cv.notify_all();
+  }
+}
+
+std::vector<ServerInfo> ClientCore::servers() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  std::vector<ServerInfo> out;
+  const auto now = std::chrono::steady_clock::now();
+  for (const auto& [id, k] : statuses_) {
+    // A server is gone when three status periods (at least 3 s) pass without news.
+    const auto stale = std::chrono::milliseconds(std::max<uint32_t>(3000, 3 * k.period_ms));
+    if (now - k.seen <= stale) out.push_back(k.info);
+  }
+  return out;
+}
+
+std::vector<ServerInfo> ClientCore::wait_for_servers(size_t count, std::chrono::milliseconds timeout) {
+  const auto deadline = std::chrono::steady_clock::now() + timeout;
+  for (;;) {
+    auto list = servers();
+    if (list.size() >= count) return list;
+    std::unique_lock<std::mutex> lock(mutex_);
+    if (status_cv_.wait_until(lock, deadline) == std::cv_status::timeout &&
+        std::chrono::steady_clock::now() >= deadline) {
+      lock.unlock();
+      list = servers();
+      if (list.size() >= count) return list;
+      throw TimeoutError("timed out after " + std::to_string(timeout.count()) +
+                         " ms waiting for " + std::to_string(count) +
+                         " langground server(s) on DDS domain " + std::to_string(options_.domain) +
+                         ": " + std::to_string(list.size()) +
+                         " found (is langground-server running with --domain " +
+                         std::to_string(options_.domain) + "?)");
+    }
+  }
+}
+
+std::string ClientCore::server_text(uint64_t server_id) const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  std::string name;
+  if (auto it = sessions_.find(server_id); it != sessions_.end()) name = it->second.name;
+  else if (auto st = statuses_.find(server_id); st != statuses_.end()) name = st->second.info.name;
+  return "server '" + name + "' (id " + std::to_string(server_id) + ") on DDS domain " +
+         std::to_string(options_.domain);
+}
+
+uint64_t ClientCore::choose_server(uint64_t server_id) {
+  if (server_id == 0) {
+    auto list = wait_for_servers(1, options_.connect_timeout);
+    auto best = std::max_element(list.begin(), list.end(), [](const ServerInfo& a, const ServerInfo& b) {
+      const long fa = static_cast<long>(a.capacity) - a.envs_open;
+      const long fb = static_cast<long>(b.capacity) - b.envs_open;
+      return fa != fb ? fa < fb : a.id > b.id;
+    });
+    server_id = best->id;
+  }
+  handshake(server_id);
+  return server_id;
+}
+
+void ClientCore::handshake(uint64_t server_id) {
+  std::lock_guard<std::mutex> serial(handshake_mutex_);
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (sessions_.count(server_id)) return;
+  }
+  // Retried: a request sent before the server has matched our writer would be lost.
+  const auto deadline = std::chrono::steady_clock::now() + options_.connect_timeout;
+  wire::Request req;
+  req.kind(wire::REQUEST_HANDSHAKE);
+  req.client_name(options_.name);
+  wire::Reply reply;
+  for (;;) {
+    Call call;
+    call.control = &reply;
+    send(req, call, server_id);
+    try {
+      wait(call, "the handshake", std::chrono::milliseconds(200));
+      break;
+    } catch (const TimeoutError&) {
+      if (std::chrono::steady_clock::now() >= deadline)
+        throw TimeoutError("timed out after " + std::to_string(options_.connect_timeout.count()) +
+                           " ms waiting for the handshake reply from " + server_text(server_id));
+    }
+  }
+  std::lock_guard<std::mutex> lock(mutex_);
+  sessions_[server_id] = ServerSession{reply.server_name(), reply.lease_ms()};
+  heartbeat_cv_.notify_all();
+}
+
+void ClientCore::send(wire::Request& req, Call& call, uint64_t server_id) {
+  req.client_id(id_);
+  req.server_id(server_id);
+  req.protocol_version(options_.protocol_version);
+  req.seq(next_seq_.fetch_add(1));
+  call.seq = req.seq();
+  call.server_id = server_id;
+  call.received = 0;
+  call.done = false;
+  call.error = ErrorCode::kNone;
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    calls_.push_back(&call);
+  }
+  if (!request_writer_->write(&req)) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    calls_.erase(std::remove(calls_.begin(), calls_.end(), &call), calls_.end());
+    throw Error("could not send a request to " + server_text(server_id));
+  }
+}
+
+void ClientCore::send_oneway(wire::Request& req, uint64_t server_id) {
+  req.client_id(id_);
+  req.server_id(server_id);
+  req.protocol_version(options_.protocol_version);
+  req.seq(next_seq_.fetch_add(1));
+  request_writer_->write(&req);
+}
+
+void ClientCore::wait(Call& call, const std::string& what_base, std::chrono::milliseconds timeout,
+                      uint64_t env_id) {
+  std::unique_lock<std::mutex> lock(mutex_);
+  const bool ok = call.cv.wait_for(lock, timeout, [&] { return call.done; });
+  calls_.erase(std::remove(calls_.begin(), calls_.end(), &call), calls_.end());
+  // Failure paths only assemble message text.
+  auto what = [&] {
+    return env_id ? what_base + " of env " + std::to_string(env_id) : what_base;
+  };
+  if (!ok) {
+    const size_t got = call.received, want = call.expected;
+    lock.unlock();
+    throw TimeoutError("timed out after " + std::to_string(timeout.count()) + " ms waiting for " +
+                       what() + " from " + server_text(call.server_id) + " (" + std::to_string(got) +
+                       " of " + std::to_string(want) + " replies arrived)");
+  }
+  if (call.error != ErrorCode::kNone) {
+    const ErrorCode code = call.error;
+    const std::string msg = call.message;
+    lock.unlock();
+    const std::string text = server_text(call.server_id) + " rejected " + what() + ": " + msg +
+                             " [" + to_string(code) + "]";
+    if (code == ErrorCode::kVersionMismatch) throw VersionMismatchError(code, text, msg);
+    throw ServerError(code, text, msg);
+  }
+}
+
+void ClientCore::heartbeat_loop() {
+  wire::Request hb;
+  hb.kind(wire::REQUEST_HEARTBEAT);
+  std::unique_lock<std::mutex> lock(heartbeat_mutex_);
+  while (!stopping_) {
+    uint32_t lease = 0;
+    std::vector<uint64_t> servers;
+    {
+      std::lock_guard<std::mutex> g(mutex_);
+      for (auto& [id, s] : sessions_) {
+        servers.push_back(id);
+        lease = lease == 0 ? s.lease_ms : std::min(lease, s.lease_ms);
+      }
+    }
+    const auto period = std::chrono::milliseconds(lease == 0 ? 1000 : std::max<uint32_t>(20, lease / 4));
+    heartbeat_cv_.wait_for(lock, period);  // woken early by a new handshake
+    if (stopping_) break;
+    lock.unlock();
+    for (uint64_t s : servers) send_oneway(hb, s);
+    lock.lock();
+  }
+}
+
+}  // namespace langground::detail

@@ -1,0 +1,35 @@
+// One env hosted by the server: the simulator, its renderer and who owns it. Touched only by the
+// worker thread its slot maps to, so it needs no locking (and an EGL context stays on one thread).
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <string>
+
+#include "server/render/renderer.h"
+#include "server/sim/env.h"
+
+namespace langground::wire {
+class Observation;
+}
+
+namespace langground::service {
+
+struct EnvSession {
+  EnvSession(uint64_t env_id, uint64_t owner, std::shared_ptr<const sim::Scenario> scenario,
+             const sim::EnvConfig& config, std::unique_ptr<render::Renderer> renderer)
+      : id(env_id), owner(owner), env(std::move(scenario), config), renderer(std::move(renderer)) {}
+
+  uint64_t id;
+  uint64_t owner;
+  sim::Env env;
+  std::unique_ptr<render::Renderer> renderer;
+  bool needs_reset = true;  // no episode started yet
+  uint64_t episodes = 0;
+};
+
+// Renders the env's current state into obs (reusing obs's buffers) and fills the instruction,
+// step counter and ground truth. reward/flags are set by the caller.
+void fill_observation(EnvSession& session, wire::Observation& obs);
+
+}  // namespace langground::service

@@ -1,0 +1,718 @@
+#include "server/service/server.h"
+
+#include <unistd.h>
+
+#include <atomic>
+#include <cmath>
+#include <condition_variable>
+#include <random>
+#include <stdexcept>
+#include <thread>
+#include <vector>
+
+#include <fastdds/dds/domain/DomainParticipant.hpp>
+#include <fastdds/dds/publisher/DataWriter.hpp>
+#include <fastdds/dds/publisher/Publisher.hpp>
+#include <fastdds/dds/subscriber/DataReader.hpp>
+#include <fastdds/dds/subscriber/DataReaderListener.hpp>
+#include <fastdds/dds/subscriber/SampleInfo.hpp>
+#include <fastdds/dds/subscriber/Subscriber.hpp>
+#include <fastdds/dds/topic/ContentFilteredTopic.hpp>
+#include <fastdds/dds/topic/Topic.hpp>
+#include <fastrtps/rtps/common/WriteParams.h>
+
+#include "idl/langground.h"
+#include "server/render/assets.h"
+#include "server/render/renderer.h"
+#include "server/service/client_registry.h"
+#include "server/service/dds_participant.h"
+#include "server/service/env_session.h"
+#include "server/service/id_filter.h"
+#include "server/service/log.h"
+#include "server/service/task_queue.h"
+#include "server/service/wire_types.h"
+#include "server/sim/kinematics.h"
+#include "server/sim/scenario.h"
+
+namespace langground::service {
+
+namespace fdds = eprosima::fastdds::dds;
+using eprosima::fastrtps::rtps::SampleIdentity;
+using eprosima::fastrtps::rtps::WriteParams;
+
+namespace {
+
+struct CreateJob {
+  sim::EnvConfig config;
+  render::Backend backend = render::Backend::kSoftware;
+  int width = 0, height = 0;
+  std::string difficulty, split, backend_name;
+};
+
+struct Task {
+  enum class Kind : uint8_t { kNone, kStep, kCreate, kClose, kReclaim, kStop };
+  Kind kind = Kind::kNone;
+  uint64_t client_id = 0, seq = 0, env_id = 0;
+  uint32_t item = 0;
+  bool batch_first = false;  // kStep: first / last command of its request on this worker
+  bool batch_last = false;
+  wire::EnvCommand cmd;
+  SampleIdentity request_id;
+  std::unique_ptr<CreateJob> create;
+};
+
+// Ids are kept below 2^62 so they survive any signed 64-bit handling (e.g. filter parameters).
+uint64_t random_id() {
+  std::random_device rd;
+  uint64_t v = 0;
+  while (v == 0) v = ((static_cast<uint64_t>(rd()) << 32) ^ rd()) & ((1ull << 62) - 1);
+  return v;
+}
+
+std::string default_name() {
+  char host[256] = {0};
+  gethostname(host, sizeof host - 1);
+  return std::string("langground@") + host + ":" + std::to_string(getpid());
+}
+
+void clear_observation(wire::Observation& obs) {
+  obs.width(0);
+  obs.height(0);
+  obs.rgb().clear();  // keeps capacity
+  obs.instruction().clear();
+  obs.step(0);
+  obs.episode(0);
+  obs.reward(0);
+  obs.terminated(false);
+  obs.truncated(false);
+  obs.success(false);
+  obs.truth().objects().clear();
+}
+
+std::string env_text(uint64_t env_id) { return "env " + std::to_string(env_id); }
+
+}  // namespace
+
+class Server::Impl : public fdds::DataReaderListener {
+ public:
+  explicit Impl(const ServerOptions& o);
+  ~Impl() override { stop(); }
+  void stop();
+
+  void on_data_available(fdds::DataReader* reader) override;
+
+  ServerOptions opt_;
+  uint64_t id_ = random_id();
+  std::string name_;
+  int worker_count_ = 1;
+  std::shared_ptr<const sim::Scenario> scenario_;
+  std::shared_ptr<const render::Assets> assets_;
+  ClientRegistry clients_;
+  SlotTable slots_;
+  std::vector<std::unique_ptr<EnvSession>> sessions_;  // by slot; slot s belongs to worker s % W
+  std::atomic<uint64_t> steps_{0};
+
+ private:
+  struct Worker {
+    TaskQueue<Task> queue;
+    std::thread thread;
+    wire::Reply reply;  // reused for every reply this worker sends
+    wire::Reply batch;  // step results of one request, sent as one sample
+    size_t batch_count = 0;
+  };
+
+  void start_dds();
+  void handle_request(const wire::Request& req, const SampleIdentity& rid);
+  void handle_handshake(const wire::Request& req, const SampleIdentity& rid);
+  void handle_create(const wire::Request& req, const SampleIdentity& rid);
+  void dispatch_env_commands(const wire::Request& req, const SampleIdentity& rid, Task::Kind kind);
+  void reclaim(ClientRegistry::Removed&& gone, const char* why);
+
+  void run_worker(int index);
+  void do_step(Worker& w, Task& t);
+  bool step_into(Worker& w, Task& t, wire::Observation& obs);
+  wire::Observation& next_batch_slot(Worker& w, const Task& t);
+  void flush_batch(Worker& w, const Task& t);
+  void do_create(Worker& w, Task& t);
+  void do_close(Worker& w, Task& t);
+  EnvSession* lookup(uint64_t env_id);
+  void run_status();
+  void publish_status(double steps_per_second);
+
+  // Reply helpers: begin() fills the header and clears the payload; send() correlates and writes.
+  void begin(wire::Reply& r, uint64_t client, uint64_t seq, uint32_t item, wire::RequestKind kind,
+             uint64_t env_id);
+  void send(wire::Reply& r, const SampleIdentity& rid);
+  void send_error(wire::Reply& r, uint64_t client, uint64_t seq, uint32_t item,
+                  wire::RequestKind kind, uint64_t env_id, wire::ErrorCode code,
+                  const std::string& message, const SampleIdentity& rid);
+  std::string not_connected_text(uint64_t client) const;
+
+  fdds::DomainParticipant* participant_ = nullptr;
+  fdds::Topic* request_topic_ = nullptr;
+  fdds::Topic* reply_topic_ = nullptr;
+  fdds::Topic* status_topic_ = nullptr;
+  fdds::ContentFilteredTopic* request_filtered_ = nullptr;
+  fdds::DataWriter* reply_writer_ = nullptr;
+  fdds::DataWriter* status_writer_ = nullptr;
+  fdds::DataReader* request_reader_ = nullptr;
+
+  std::vector<std::unique_ptr<Worker>> workers_;
+  std::mutex dispatch_mutex_;  // the DDS listener may be called from several receive threads
+  wire::Request request_;      // the dispatcher's reused sample
+  wire::Reply dispatch_reply_;
+  std::vector<int> first_of_worker_, last_of_worker_;  // dispatcher scratch, reused
+  std::mutex status_mutex_;
+  std::condition_variable status_cv_;
+  bool stopping_ = false;
+  bool stopped_ = false;
+  std::thread status_thread_;
+};
+
+Server::Impl::Impl(const ServerOptions& o) : opt_(o), slots_(o.max_envs) {
+  name_ = o.name.empty() ? default_name() : o.name;
+  worker_count_ = o.workers > 0 ? o.workers : std::max(1u, std::thread::hardware_concurrency());
+  scenario_ = std::make_shared<const sim::Scenario>(sim::benchmark_scenario());
+  assets_ = render::Assets::load(o.wad_path.empty() ? render::default_wad_path() : o.wad_path,
+                                 *scenario_);
+  sessions_.resize(o.max_envs);
+  for (int i = 0; i < worker_count_; ++i) workers_.push_back(std::make_unique<Worker>());
+  for (int i = 0; i < worker_count_; ++i)
+    workers_[i]->thread = std::thread([this, i] { run_worker(i); });
+  try {
+    start_dds();
+  } catch (...) {
+    stop();
+    throw;
+  }
+  status_thread_ = std::thread([this] { run_status(); });
+}
+
+void Server::Impl::start_dds() {
+  TransportOptions t = opt_.transport;
+  t.participant_name = name_;
+  participant_ = create_participant(t);
+  register_wire_types(participant_);
+  register_id_filter(participant_);
+  request_topic_ = participant_->create_topic(wire::REQUEST_TOPIC, "langground::wire::Request",
+                                              fdds::TOPIC_QOS_DEFAULT);
+  reply_topic_ = participant_->create_topic(wire::REPLY_TOPIC, "langground::wire::Reply",
+                                            fdds::TOPIC_QOS_DEFAULT);
+  status_topic_ = participant_->create_topic(wire::STATUS_TOPIC, "langground::wire::ServerStatus",
+                                             fdds::TOPIC_QOS_DEFAULT);
+  if (!request_topic_ || !reply_topic_ || !status_topic_)
+    throw std::runtime_error("cannot create the langground topics on domain " +
+                             std::to_string(opt_.transport.domain));
+  // Only requests addressed to this server; filtered at the writer where the peer supports it.
+  request_filtered_ = participant_->create_contentfilteredtopic(
+      "langground/request/" + std::to_string(id_), request_topic_, "server_id = %0",
+      {std::to_string(id_)}, kIdFilterClass);
+  auto* pub = participant_->create_publisher(fdds::PUBLISHER_QOS_DEFAULT);
+  auto* sub = participant_->create_subscriber(fdds::SUBSCRIBER_QOS_DEFAULT);
+  if (!pub || !sub) throw std::runtime_error("cannot create a DDS publisher/subscriber");
+  reply_writer_ = pub->create_datawriter(reply_topic_, command_writer_qos(256));
+  status_writer_ = pub->create_datawriter(status_topic_, status_writer_qos());
+  fdds::TopicDescription* req_desc = request_filtered_
+                                         ? static_cast<fdds::TopicDescription*>(request_filtered_)
+                                         : static_cast<fdds::TopicDescription*>(request_topic_);
+  request_reader_ = sub->create_datareader(req_desc, command_reader_qos(64), this,
+                                           fdds::StatusMask::data_available());
+  if (!reply_writer_ || !status_writer_ || !request_reader_)
+    throw std::runtime_error("cannot create the langground DDS endpoints");
+}
+
+void Server::Impl::stop() {
+  {
+    std::lock_guard<std::mutex> lock(status_mutex_);
+    if (stopped_) return;
+    stopped_ = stopping_ = true;
+  }
+  status_cv_.notify_all();
+  if (request_reader_) request_reader_->set_listener(nullptr);
+  { std::lock_guard<std::mutex> wait_for_dispatch(dispatch_mutex_); }
+  if (status_thread_.joinable()) status_thread_.join();
+  for (auto& w : workers_) {
+    Task t;
+    t.kind = Task::Kind::kStop;
+    w->queue.push(std::move(t));
+  }
+  for (auto& w : workers_)
+    if (w->thread.joinable()) w->thread.join();
+  delete_participant(participant_);
+  participant_ = nullptr;
+}
+
+// ---- dispatch (DDS receive thread) ----
+
+void Server::Impl::on_data_available(fdds::DataReader* reader) {
+  std::lock_guard<std::mutex> lock(dispatch_mutex_);
+  fdds::SampleInfo info;
+  while (reader->take_next_sample(&request_, &info) == ReturnCode_t::RETCODE_OK) {
+    if (!info.valid_data) continue;
+    if (request_.server_id() != id_) continue;  // filter fallback
+    try {
+      handle_request(request_, info.sample_identity);
+    } catch (const std::exception& e) {
+      log_line(std::string("internal error while handling a request: ") + e.what());
+    }
+  }
+}
+
+void Server::Impl::begin(wire::Reply& r, uint64_t client, uint64_t seq, uint32_t item,
+                         wire::RequestKind kind, uint64_t env_id) {
+  r.client_id(client);
+  r.server_id(id_);
+  r.seq(seq);
+  r.item(item);
+  r.kind(kind);
+  r.error(wire::ERROR_NONE);
+  r.message().clear();
+  r.protocol_version(wire::PROTOCOL_VERSION);
+  r.env_id(env_id);
+}
+
+void Server::Impl::send(wire::Reply& r, const SampleIdentity& rid) {
+  WriteParams wp;  // a fresh one per write: write() overwrites it
+  wp.related_sample_identity(rid);
+  if (!reply_writer_->write(&r, wp))
+    log_line("could not write a reply to client " + std::to_string(r.client_id()));
+}
+
+void Server::Impl::send_error(wire::Reply& r, uint64_t client, uint64_t seq, uint32_t item,
+                              wire::RequestKind kind, uint64_t env_id, wire::ErrorCode code,
+                              const std::string& message, const SampleIdentity& rid) {
+  begin(r, client, seq, item, kind, env_id);
+  clear_observation(r.obs());
+  r.error(code);
+  r.message() = message;
+  send(r, rid);
+}
+
+std::string Server::Impl::not_connected_text(uint64_t client) const {
+  return "client " + std::to_string(client) + " is not connected to server '" + name_ +
+         "' (no handshake yet, or its lease of " + std::to_string(opt_.lease_ms) +
+         " ms expired and its envs were closed)";
+}
+
+void Server::Impl::handle_request(const wire::Request& req, const SampleIdentity& rid) {
+  const uint64_t client = req.client_id();
+  wire::Reply& r = dispatch_reply_;
+  if (req.protocol_version() != wire::PROTOCOL_VERSION) {
+    send_error(r, client, req.seq(), wire::ITEM_WHOLE_REQUEST, req.kind(), 0,
+               wire::ERROR_VERSION_MISMATCH,
+               "protocol version mismatch: the client speaks protocol version " +
+                   std::to_string(req.protocol_version()) + ", server '" + name_ +
+                   "' speaks protocol version " + std::to_string(wire::PROTOCOL_VERSION) +
+                   "; use a client and server built from the same langground release",
+               rid);
+    return;
+  }
+  switch (req.kind()) {
+    case wire::REQUEST_HANDSHAKE:
+      handle_handshake(req, rid);
+      return;
+    case wire::REQUEST_HEARTBEAT:
+      if (!clients_.touch(client))
+        send_error(r, client, req.seq(), wire::ITEM_WHOLE_REQUEST, req.kind(), 0,
+                   wire::ERROR_NOT_CONNECTED, not_connected_text(client), rid);
+      return;
+    case wire::REQUEST_DISCONNECT:
+      reclaim(clients_.remove(client), "disconnected");
+      return;
+    case wire::REQUEST_CREATE_ENV:
+      handle_create(req, rid);
+      return;
+    case wire::REQUEST_STEP:
+      dispatch_env_commands(req, rid, Task::Kind::kStep);
+      return;
+    case wire::REQUEST_CLOSE_ENV:
+      dispatch_env_commands(req, rid, Task::Kind::kClose);
+      return;
+  }
+  send_error(r, client, req.seq(), wire::ITEM_WHOLE_REQUEST, req.kind(), 0,
+             wire::ERROR_UNKNOWN_REQUEST,
+             "request kind " + std::to_string(static_cast<uint32_t>(req.kind())) +
+                 " is not implemented by server '" + name_ + "' (protocol version " +
+                 std::to_string(wire::PROTOCOL_VERSION) + ")",
+             rid);
+}
+
+void Server::Impl::handle_handshake(const wire::Request& req, const SampleIdentity& rid) {
+  wire::Reply& r = dispatch_reply_;
+  const bool fresh = clients_.add(req.client_id(), req.client_name());
+  if (fresh && !opt_.quiet)
+    log_line("client " + std::to_string(req.client_id()) + " ('" + req.client_name() +
+             "') connected");
+  begin(r, req.client_id(), req.seq(), 0, req.kind(), 0);
+  clear_observation(r.obs());
+  r.server_name() = name_;
+  r.lease_ms(static_cast<uint32_t>(opt_.lease_ms));
+  send(r, rid);
+}
+
+void Server::Impl::handle_create(const wire::Request& req, const SampleIdentity& rid) {
+  wire::Reply& r = dispatch_reply_;
+  const uint64_t client = req.client_id();
+  auto fail = [&](wire::ErrorCode code, const std::string& msg) {
+    send_error(r, client, req.seq(), 0, req.kind(), 0, code, msg, rid);
+  };
+  if (!clients_.touch(client)) return fail(wire::ERROR_NOT_CONNECTED, not_connected_text(client));
+  const wire::CreateEnvArgs& a = req.create();
+  auto job = std::make_unique<CreateJob>();
+  if (!a.scenario().empty() && a.scenario() != scenario_->name)
+    return fail(wire::ERROR_INVALID_ARGUMENT, "unknown scenario '" + a.scenario() + "' (server '" +
+                                                  name_ + "' hosts: '" + scenario_->name + "')");
+  try {
+    job->config.difficulty = sim::parse_difficulty(a.difficulty().empty() ? "easy" : a.difficulty());
+    job->config.split = sim::parse_split(a.split().empty() ? "train" : a.split());
+    job->backend =
+        render::parse_backend(a.render_backend().empty() ? "software" : a.render_backend());
+  } catch (const std::exception& e) {
+    return fail(wire::ERROR_INVALID_ARGUMENT, std::string("create env: ") + e.what());
+  }
+  const long w = a.width(), h = a.height();
+  if (w < render::kMinSize || w > render::kMaxSize || h < render::kMinSize || h > render::kMaxSize)
+    return fail(wire::ERROR_INVALID_ARGUMENT,
+                "create env: frame size " + std::to_string(w) + "x" + std::to_string(h) +
+                    " is outside [" + std::to_string(render::kMinSize) + ", " +
+                    std::to_string(render::kMaxSize) + "] per side");
+  if (w * h > opt_.max_pixels)
+    return fail(wire::ERROR_INVALID_ARGUMENT,
+                "create env: frame size " + std::to_string(w) + "x" + std::to_string(h) + " = " +
+                    std::to_string(w * h) + " pixels exceeds this server's limit of " +
+                    std::to_string(opt_.max_pixels));
+  if (a.has_living_reward() && !std::isfinite(a.living_reward()))
+    return fail(wire::ERROR_INVALID_ARGUMENT,
+                "create env: living reward " + std::to_string(a.living_reward()) + " is not finite");
+  job->config.seed = a.seed();
+  if (a.has_living_reward()) job->config.living_reward = a.living_reward();
+  job->width = static_cast<int>(w);
+  job->height = static_cast<int>(h);
+  job->difficulty = sim::to_string(job->config.difficulty);
+  job->split = sim::to_string(job->config.split);
+  job->backend_name = render::to_string(job->backend);
+  const uint64_t env_id = slots_.allocate();
+  if (env_id == 0)
+    return fail(wire::ERROR_CAPACITY, "server '" + name_ + "' already hosts its maximum of " +
+                                          std::to_string(slots_.capacity()) + " envs");
+  Task t;
+  t.kind = Task::Kind::kCreate;
+  t.client_id = client;
+  t.seq = req.seq();
+  t.env_id = env_id;
+  t.request_id = rid;
+  t.create = std::move(job);
+  workers_[slots_.slot_of(env_id) % worker_count_]->queue.push(std::move(t));
+}
+
+void Server::Impl::dispatch_env_commands(const wire::Request& req, const SampleIdentity& rid,
+                                         Task::Kind kind) {
+  wire::Reply& r = dispatch_reply_;
+  const uint64_t client = req.client_id();
+  const auto& envs = req.envs();
+  auto fail_all = [&](wire::ErrorCode code, const std::string& msg) {
+    send_error(r, client, req.seq(), wire::ITEM_WHOLE_REQUEST, req.kind(), 0, code, msg, rid);
+  };
+  if (!clients_.touch(client)) return fail_all(wire::ERROR_NOT_CONNECTED, not_connected_text(client));
+  if (envs.empty())
+    return fail_all(wire::ERROR_INVALID_ARGUMENT, "the request names no env (envs is empty)");
+  if (envs.size() > static_cast<size_t>(opt_.max_batch))
+    return fail_all(wire::ERROR_INVALID_ARGUMENT,
+                    "the request names " + std::to_string(envs.size()) +
+                        " envs; server '" + name_ + "' takes at most " +
+                        std::to_string(opt_.max_batch) + " per request");
+  // Per worker: which of this request's commands come first and last (results are batched).
+  first_of_worker_.assign(worker_count_, -1);
+  last_of_worker_.assign(worker_count_, -1);
+  for (size_t i = 0; i < envs.size(); ++i) {
+    const int slot = slots_.slot_of(envs[i].env_id());
+    if (slot < 0) continue;
+    const int wk = slot % worker_count_;
+    if (first_of_worker_[wk] < 0) first_of_worker_[wk] = static_cast<int>(i);
+    last_of_worker_[wk] = static_cast<int>(i);
+  }
+  for (size_t i = 0; i < envs.size(); ++i) {
+    const uint64_t env_id = envs[i].env_id();
+    const int slot = slots_.slot_of(env_id);
+    if (slot < 0) {
+      send_error(r, client, req.seq(), static_cast<uint32_t>(i), req.kind(), env_id,
+                 wire::ERROR_UNKNOWN_ENV,
+                 env_text(env_id) + " is not an env id of server '" + name_ + "'", rid);
+      continue;
+    }
+    Task t;
+    t.kind = kind;
+    t.client_id = client;
+    t.seq = req.seq();
+    t.env_id = env_id;
+    t.item = static_cast<uint32_t>(i);
+    t.batch_first = first_of_worker_[slot % worker_count_] == static_cast<int>(i);
+    t.batch_last = last_of_worker_[slot % worker_count_] == static_cast<int>(i);
+    t.cmd = envs[i];
+    t.request_id = rid;
+    workers_[slot % worker_count_]->queue.push(std::move(t));
+  }
+}
+
+void Server::Impl::reclaim(ClientRegistry::Removed&& gone, const char* why) {
+  if (gone.name.empty() && gone.envs.empty()) return;
+  if (!opt_.quiet || std::string(why) != "disconnected")
+    log_line("client " + std::to_string(gone.client_id) + " ('" + gone.name + "') " + why +
+             " after " + std::to_string(gone.silent_ms) + " ms of silence; closing its " +
+             std::to_string(gone.envs.size()) + " env(s)");
+  for (uint64_t env_id : gone.envs) {
+    Task t;
+    t.kind = Task::Kind::kReclaim;
+    t.client_id = gone.client_id;
+    t.env_id = env_id;
+    workers_[slots_.slot_of(env_id) % worker_count_]->queue.push(std::move(t));
+  }
+}
+
+// ---- workers ----
+
+EnvSession* Server::Impl::lookup(uint64_t env_id) {
+  const int slot = slots_.slot_of(env_id);
+  if (slot < 0) return nullptr;
+  EnvSession* s = sessions_[slot].get();
+  return (s && s->id == env_id) ? s : nullptr;
+}
+
+void Server::Impl::run_worker(int index) {
+  Worker& w = *workers_[index];
+  for (;;) {
+    Task t = w.queue.pop();
+    if (t.kind == Task::Kind::kStop) break;
+    try {
+      switch (t.kind) {
+        case Task::Kind::kStep: do_step(w, t); break;
+        case Task::Kind::kCreate: do_create(w, t); break;
+        case Task::Kind::kClose:
+        case Task::Kind::kReclaim: do_close(w, t); break;
+        default: break;
+      }
+    } catch (const std::exception& e) {
+      log_line(std::string("internal error in worker ") + std::to_string(index) + ": " + e.what());
+      if (t.kind != Task::Kind::kReclaim)
+        send_error(w.reply, t.client_id, t.seq, t.item, wire::REQUEST_STEP, t.env_id,
+                   wire::ERROR_INTERNAL, env_text(t.env_id) + ": " + e.what(), t.request_id);
+      if (t.kind == Task::Kind::kStep && t.batch_last) flush_batch(w, t);
+    }
+  }
+  // Envs die on the thread that used them (a GL context is bound to it).
+  for (size_t s = index; s < sessions_.size(); s += worker_count_) sessions_[s].reset();
+}
+
+void Server::Impl::do_step(Worker& w, Task& t) {
+  if (t.batch_first) w.batch_count = 0;
+  wire::Observation& obs = next_batch_slot(w, t);
+  if (step_into(w, t, obs)) ++w.batch_count;
+  if (t.batch_last) flush_batch(w, t);
+}
+
+// The observation a successful step writes into: the batch's main one, then more_obs[k]. The
+// vectors only grow, so a steady batch size allocates nothing.
+wire::Observation& Server::Impl::next_batch_slot(Worker& w, const Task& t) {
+  wire::Reply& b = w.batch;
+  if (w.batch_count == 0) return b.obs();
+  const size_t k = w.batch_count - 1;
+  if (b.more_obs().size() <= k) {
+    b.more_obs().resize(k + 1);
+    b.more_items().resize(k + 1);
+    b.more_env_ids().resize(k + 1);
+  }
+  (void)t;
+  return b.more_obs()[k];
+}
+
+void Server::Impl::flush_batch(Worker& w, const Task& t) {
+  if (w.batch_count == 0) return;
+  wire::Reply& b = w.batch;
+  b.more_obs().resize(w.batch_count - 1);  // drops only what an earlier, larger batch left
+  b.more_items().resize(w.batch_count - 1);
+  b.more_env_ids().resize(w.batch_count - 1);
+  send(b, t.request_id);
+  w.batch_count = 0;
+}
+
+// Runs one reset/step; on success fills `obs` (and the batch header or more_* entry) and returns
+// true; on failure sends an error reply of its own and returns false.
+bool Server::Impl::step_into(Worker& w, Task& t, wire::Observation& obs) {
+  const wire::EnvCommand& c = t.cmd;
+  auto fail = [&](wire::ErrorCode code, const std::string& msg) {
+    send_error(w.reply, t.client_id, t.seq, t.item, wire::REQUEST_STEP, t.env_id, code, msg,
+               t.request_id);
+    return false;
+  };
+  EnvSession* s = lookup(t.env_id);
+  if (!s)
+    return fail(wire::ERROR_UNKNOWN_ENV,
+                env_text(t.env_id) + " is not open on server '" + name_ +
+                    "' (never created, closed, or reclaimed when its client's lease expired)");
+  if (s->owner != t.client_id)
+    return fail(wire::ERROR_NOT_OWNER, env_text(t.env_id) + " belongs to another client (not to client " +
+                                           std::to_string(t.client_id) + ")");
+  if (!c.reset()) {
+    if (s->needs_reset)
+      return fail(wire::ERROR_NOT_RESET, env_text(t.env_id) + ": step before the first reset");
+    if (s->env.done()) {
+      const auto& st = s->env.state();
+      return fail(wire::ERROR_EPISODE_OVER,
+                  env_text(t.env_id) + ": step after the episode ended (" +
+                      (st.terminated ? "terminated" : "truncated") + " at step " +
+                      std::to_string(st.step) + "); reset it first");
+    }
+    if (c.action() < 0 || c.action() >= sim::kNumActions)
+      return fail(wire::ERROR_INVALID_ACTION,
+                  env_text(t.env_id) + ": action " + std::to_string(c.action()) + " is outside [0, " +
+                      std::to_string(sim::kNumActions) + ") (0 turn left, 1 turn right, 2 forward)");
+  }
+  if (w.batch_count == 0) {
+    begin(w.batch, t.client_id, t.seq, t.item, wire::REQUEST_STEP, t.env_id);
+  } else {
+    w.batch.more_items()[w.batch_count - 1] = t.item;
+    w.batch.more_env_ids()[w.batch_count - 1] = t.env_id;
+  }
+  sim::StepOutcome out;
+  if (c.reset()) {
+    if (c.has_seed())
+      s->env.reset(c.seed());
+    else
+      s->env.reset();
+    s->needs_reset = false;
+    ++s->episodes;
+  } else {
+    out = s->env.step(c.action());
+    steps_.fetch_add(1, std::memory_order_relaxed);
+    if (s->env.done() && c.autoreset()) {
+      s->env.reset();
+      ++s->episodes;
+    }
+  }
+  fill_observation(*s, obs);
+  obs.reward(out.reward);
+  obs.terminated(out.terminated);
+  obs.truncated(out.truncated);
+  obs.success(out.success);
+  return true;
+}
+
+void Server::Impl::do_create(Worker& w, Task& t) {
+  wire::Reply& r = w.reply;
+  const CreateJob& job = *t.create;
+  const int slot = slots_.slot_of(t.env_id);
+  auto fail = [&](wire::ErrorCode code, const std::string& msg) {
+    sessions_[slot].reset();
+    slots_.release(t.env_id);
+    send_error(r, t.client_id, t.seq, 0, wire::REQUEST_CREATE_ENV, 0, code, msg, t.request_id);
+  };
+  try {
+    auto renderer = render::make_renderer(job.backend, assets_, scenario_, job.width, job.height);
+    sessions_[slot] = std::make_unique<EnvSession>(t.env_id, t.client_id, scenario_, job.config,
+                                                   std::move(renderer));
+  } catch (const std::invalid_argument& e) {
+    return fail(wire::ERROR_INVALID_ARGUMENT, std::string("create env: ") + e.what());
+  } catch (const std::exception& e) {
+    return fail(wire::ERROR_BACKEND_UNAVAILABLE, std::string("create env: render backend '") +
+                                                     job.backend_name + "' unavailable: " + e.what());
+  }
+  if (!clients_.attach_env(t.client_id, t.env_id))
+    return fail(wire::ERROR_NOT_CONNECTED, not_connected_text(t.client_id));
+  begin(r, t.client_id, t.seq, 0, wire::REQUEST_CREATE_ENV, t.env_id);
+  clear_observation(r.obs());
+  wire::EnvSpec& spec = r.spec();
+  spec.width(static_cast<uint32_t>(job.width));
+  spec.height(static_cast<uint32_t>(job.height));
+  spec.num_actions(sim::kNumActions);
+  spec.max_steps(static_cast<uint32_t>(scenario_->max_steps));
+  spec.scenario() = scenario_->name;
+  spec.difficulty() = job.difficulty;
+  spec.split() = job.split;
+  spec.render_backend() = job.backend_name;
+  send(r, t.request_id);
+}
+
+void Server::Impl::do_close(Worker& w, Task& t) {
+  const bool silent = t.kind == Task::Kind::kReclaim;
+  EnvSession* s = lookup(t.env_id);
+  if (!s || s->owner != t.client_id) {
+    if (silent) return;
+    return send_error(w.reply, t.client_id, t.seq, t.item, wire::REQUEST_CLOSE_ENV, t.env_id,
+                      s ? wire::ERROR_NOT_OWNER : wire::ERROR_UNKNOWN_ENV,
+                      s ? env_text(t.env_id) + " belongs to another client"
+                        : env_text(t.env_id) + " is not open on server '" + name_ + "'",
+                      t.request_id);
+  }
+  sessions_[slots_.slot_of(t.env_id)].reset();
+  slots_.release(t.env_id);
+  if (silent) return;
+  clients_.detach_env(t.client_id, t.env_id);
+  begin(w.reply, t.client_id, t.seq, t.item, wire::REQUEST_CLOSE_ENV, t.env_id);
+  clear_observation(w.reply.obs());
+  send(w.reply, t.request_id);
+}
+
+// ---- status and leases ----
+
+void Server::Impl::publish_status(double steps_per_second) {
+  wire::ServerStatus st;
+  st.server_id(id_);
+  st.name(name_);
+  st.protocol_version(wire::PROTOCOL_VERSION);
+  st.envs_open(static_cast<uint32_t>(slots_.open()));
+  st.capacity(static_cast<uint32_t>(slots_.capacity()));
+  st.clients(static_cast<uint32_t>(clients_.size()));
+  st.workers(static_cast<uint32_t>(worker_count_));
+  st.steps_served(steps_.load());
+  st.steps_per_second(steps_per_second);
+  st.lease_ms(static_cast<uint32_t>(opt_.lease_ms));
+  st.period_ms(static_cast<uint32_t>(opt_.status_ms));
+  status_writer_->write(&st);
+}
+
+void Server::Impl::run_status() {
+  using Clock = std::chrono::steady_clock;
+  const auto tick = std::chrono::milliseconds(std::max(10, std::min(opt_.status_ms, opt_.lease_ms / 4)));
+  const auto period = std::chrono::milliseconds(opt_.status_ms);
+  auto last_publish = Clock::now();
+  uint64_t last_steps = 0;
+  publish_status(0);
+  std::unique_lock<std::mutex> lock(status_mutex_);
+  while (!stopping_) {
+    status_cv_.wait_for(lock, tick, [&] { return stopping_; });
+    if (stopping_) break;
+    lock.unlock();
+    for (auto& gone : clients_.expire(std::chrono::milliseconds(opt_.lease_ms)))
+      reclaim(std::move(gone), "lease expired");
+    const auto now = Clock::now();
+    if (now - last_publish >= period) {
+      const uint64_t steps = steps_.load();
+      const double secs = std::chrono::duration<double>(now - last_publish).count();
+      publish_status(static_cast<double>(steps - last_steps) / secs);
+      last_steps = steps;
+      last_publish = now;
+    }
+    lock.lock();
+  }
+}
+
+// ---- public face ----
+
+Server::Server(const ServerOptions& options) : impl_(std::make_unique<Impl>(options)) {}
+Server::~Server() { stop(); }
+void Server::stop() {
+  if (impl_) impl_->stop();
+}
+uint64_t Server::id() const { return impl_->id_; }
+const std::string& Server::name() const { return impl_->name_; }
+int Server::workers() const { return impl_->worker_count_; }
+ServerCounters Server::counters() const {
+  ServerCounters c;
+  c.envs_open = impl_->slots_.open();
+  c.capacity = impl_->slots_.capacity();
+  c.clients = impl_->clients_.size();
+  c.steps_served = impl_->steps_.load();
+  return c;
+}
+
+}  // namespace langground::service

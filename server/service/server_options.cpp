@@ -1,0 +1,85 @@
+#include "server/service/server_options.h"
+
+#include <stdexcept>
+
+namespace langground::service {
+
+namespace {
+
+long parse_number(const std::string& flag, const std::string& text, long lo, long hi) {
+  size_t used = 0;
+  long v = 0;
+  try {
+    v = std::stol(text, &used);
+  } catch (const std::exception&) {
+    used = 0;
+  }
+  if (used == 0 || used != text.size())
+    throw std::invalid_argument(flag + ": '" + text + "' is not an integer");
+  if (v < lo || v > hi)
+    throw std::invalid_argument(flag + ": " + text + " is outside [" + std::to_string(lo) + ", " +
+                                std::to_string(hi) + "]");
+  return v;
+}
+
+}  // namespace
+
+std::string server_usage() {
+  return "usage: langground-server [options]\n"
+         "  --domain N        DDS domain id, 0..232 (default 0)\n"
+         "  --profile FILE    Fast DDS XML profile file (multi-host); default: loopback only\n"
+         "  --profile-name P  participant profile in FILE (default: the file's default profile)\n"
+         "  --workers N       worker threads (default: one per hardware thread)\n"
+         "  --max-envs N      envs hosted at most (default 1024)\n"
+         "  --lease-ms N      a client silent this long loses its envs (default 10000)\n"
+         "  --status-ms N     status publication period (default 1000)\n"
+         "  --max-pixels N    width*height limit of one env (default 2073600)\n"
+         "  --shm-mb N        shared-memory segment size in MiB (default 32)\n"
+         "  --name NAME       server name shown to clients\n"
+         "  --wad FILE        Doom IWAD with the art (default: Freedoom)\n"
+         "  --quiet           no per-client log lines\n";
+}
+
+ServerOptions parse_server_args(const std::vector<std::string>& args, bool* help) {
+  ServerOptions o;
+  if (help) *help = false;
+  for (size_t i = 0; i < args.size(); ++i) {
+    const std::string& a = args[i];
+    auto value = [&]() -> const std::string& {
+      if (i + 1 >= args.size()) throw std::invalid_argument(a + " needs a value");
+      return args[++i];
+    };
+    if (a == "--help" || a == "-h") {
+      if (help) *help = true;
+    } else if (a == "--domain") {
+      o.transport.domain = static_cast<int>(parse_number(a, value(), 0, 232));
+    } else if (a == "--profile") {
+      o.transport.profile_file = value();
+    } else if (a == "--profile-name") {
+      o.transport.profile_name = value();
+    } else if (a == "--workers") {
+      o.workers = static_cast<int>(parse_number(a, value(), 1, 1024));
+    } else if (a == "--max-envs") {
+      o.max_envs = static_cast<int>(parse_number(a, value(), 1, 1 << 20));
+    } else if (a == "--lease-ms") {
+      o.lease_ms = static_cast<int>(parse_number(a, value(), 100, 3600 * 1000));
+    } else if (a == "--status-ms") {
+      o.status_ms = static_cast<int>(parse_number(a, value(), 10, 60 * 1000));
+    } else if (a == "--max-pixels") {
+      o.max_pixels = parse_number(a, value(), 64, 4096L * 4096L);
+    } else if (a == "--shm-mb") {
+      o.transport.shm_segment_bytes = static_cast<size_t>(parse_number(a, value(), 1, 1024)) << 20;
+    } else if (a == "--name") {
+      o.name = value();
+    } else if (a == "--wad") {
+      o.wad_path = value();
+    } else if (a == "--quiet") {
+      o.quiet = true;
+    } else {
+      throw std::invalid_argument("unknown option '" + a + "' (see --help)");
+    }
+  }
+  return o;
+}
+
+}  // namespace langground::service

@@ -1,0 +1,401 @@
+// End-to-end tests: a real langground-server process on a private domain, driven through the SDK.
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <atomic>
+#include <chrono>
+#include <random>
+#include <thread>
+
+#include <gtest/gtest.h>
+
+#include "client_sdk/src/client_core.h"
+#include "langground/langground.h"
+#include "server/render/assets.h"
+#include "server/render/renderer.h"
+#include "server/sim/env.h"
+#include "server/sim/scenario.h"
+#include "tests/integration/server_process.h"
+#include "tests/integration/test_domain.h"
+
+namespace langground {
+namespace {
+
+using testing::private_domain;
+using testing::ServerProcess;
+using namespace std::chrono_literals;
+
+const char* const kServer = LANGGROUND_SERVER_PATH;
+
+ClientOptions client_options(int domain, const std::string& name = "test") {
+  ClientOptions o;
+  o.domain = domain;
+  o.name = name;
+  o.connect_timeout = 15s;
+  o.request_timeout = 15s;
+  return o;
+}
+
+EnvOptions env_options(uint64_t server, uint64_t seed, int w = 64, int h = 64,
+                       const std::string& difficulty = "easy") {
+  EnvOptions e;
+  e.server_id = server;
+  e.seed = seed;
+  e.width = w;
+  e.height = h;
+  e.difficulty = difficulty;
+  return e;
+}
+
+// The same episode stepped over DDS and in this process must give identical bytes and rewards.
+void expect_same_as_local(uint64_t server, Client& client, uint64_t seed, int w, int h,
+                          const std::string& difficulty) {
+  Env env = client.make_env(env_options(server, seed, w, h, difficulty));
+  auto scenario = std::make_shared<const sim::Scenario>(sim::benchmark_scenario());
+  auto assets = render::Assets::load(render::default_wad_path(), *scenario);
+  sim::EnvConfig cfg;
+  cfg.difficulty = sim::parse_difficulty(difficulty);
+  cfg.seed = seed;
+  sim::Env local(scenario, cfg);
+  auto renderer = render::make_renderer(render::Backend::kSoftware, assets, scenario, w, h);
+  std::vector<uint8_t> frame(static_cast<size_t>(w) * h * 3);
+  std::mt19937 actions(static_cast<uint32_t>(seed));
+  for (int episode = 0; episode < 3; ++episode) {
+    const StepResult& first = env.reset();
+    local.reset();
+    renderer->render(local.state(), frame.data());
+    ASSERT_EQ(first.observation.rgb, frame) << "reset frame, episode " << episode;
+    ASSERT_EQ(first.observation.instruction, local.instruction().text);
+    ASSERT_EQ(first.info.truth.correct_slot, local.state().correct_slot);
+    int steps = 0;
+    for (;;) {
+      const int a = static_cast<int>(actions() % 3);
+      const StepResult& r = env.step(a);
+      const sim::StepOutcome o = local.step(a);
+      renderer->render(local.state(), frame.data());
+      ++steps;
+      ASSERT_EQ(r.observation.rgb, frame) << "episode " << episode << " step " << steps;
+      ASSERT_EQ(r.reward, o.reward);
+      ASSERT_EQ(r.terminated, o.terminated);
+      ASSERT_EQ(r.truncated, o.truncated);
+      ASSERT_EQ(r.info.success, o.success);
+      ASSERT_EQ(r.observation.step, local.state().step);
+      ASSERT_DOUBLE_EQ(r.info.truth.agent_x, local.state().agent.x);
+      ASSERT_DOUBLE_EQ(r.info.truth.agent_y, local.state().agent.y);
+      ASSERT_EQ(r.info.truth.objects.size(), local.state().objects.size());
+      if (r.done()) break;
+      ASSERT_LE(steps, 30);
+    }
+  }
+}
+
+TEST(ServerIntegration, FramesAndRewardsMatchTheInProcessSimulator) {
+  const int domain = private_domain();
+  ServerProcess server(kServer, domain, {"--status-ms", "200"});
+  Client client(client_options(domain));
+  expect_same_as_local(server.id(), client, 11, 64, 64, "easy");
+  expect_same_as_local(server.id(), client, 12, 300, 168, "medium");
+}
+
+TEST(ServerIntegration, LargeFramesArrive) {
+  const int domain = private_domain();
+  ServerProcess server(kServer, domain, {"--status-ms", "200"});
+  Client client(client_options(domain));
+  Env env = client.make_env(env_options(server.id(), 3, 640, 480));
+  for (int i = 0; i < 3; ++i) {
+    const StepResult& r = env.reset();
+    ASSERT_EQ(r.observation.rgb.size(), 640u * 480u * 3u);
+    ASSERT_EQ(r.observation.width, 640);
+    env.step(2);
+  }
+}
+
+TEST(ServerIntegration, ClientOfAnotherProtocolVersionIsToldBothVersions) {
+  const int domain = private_domain();
+  ServerProcess server(kServer, domain, {"--status-ms", "200"});
+  ClientOptions o = client_options(domain);
+  o.protocol_version = kProtocolVersion + 1;
+  Client client(o);
+  try {
+    client.handshake(server.id());
+    FAIL() << "handshake with a mismatched version succeeded";
+  } catch (const VersionMismatchError& e) {
+    const std::string m = e.server_message();
+    EXPECT_NE(m.find("protocol version " + std::to_string(kProtocolVersion + 1)), std::string::npos) << m;
+    EXPECT_NE(m.find("protocol version " + std::to_string(kProtocolVersion)), std::string::npos) << m;
+    EXPECT_EQ(e.code(), ErrorCode::kVersionMismatch);
+  }
+}
+
+// Sends one raw step request through the SDK's core and returns the error it gets.
+ErrorCode raw_step(Client& client, uint64_t server, uint64_t env_id, int action, std::string* message) {
+  wire::Request req;
+  req.kind(wire::REQUEST_STEP);
+  req.envs().resize(1);
+  req.envs()[0].env_id(env_id);
+  req.envs()[0].action(action);
+  StepResult result;
+  detail::Call call;
+  call.results = &result;
+  client.core()->send(req, call, server);
+  try {
+    client.core()->wait(call, "a raw step", 10s);
+  } catch (const ServerError& e) {
+    *message = e.server_message();
+    return e.code();
+  }
+  return ErrorCode::kNone;
+}
+
+TEST(ServerIntegration, BadInputGetsAnErrorAndOthersKeepBeingServed) {
+  const int domain = private_domain();
+  ServerProcess server(kServer, domain, {"--status-ms", "200"});
+  Client owner(client_options(domain, "owner"));
+  Client other(client_options(domain, "other"));
+  Env env = owner.make_env(env_options(server.id(), 5));
+
+  // A bystander keeps stepping while the bad requests arrive.
+  std::atomic<bool> stop{false};
+  std::atomic<int> bystander_steps{0};
+  std::string bystander_error;
+  std::thread bystander([&] {
+    try {
+      Client c(client_options(domain, "bystander"));
+      Env e = c.make_env(env_options(server.id(), 6));
+      e.reset();
+      while (!stop) {
+        if (e.step(1).done()) e.reset();
+        ++bystander_steps;
+      }
+    } catch (const std::exception& ex) {
+      bystander_error = ex.what();
+    }
+  });
+
+  auto wait_steps = [&](int at_least) {
+    const auto deadline = std::chrono::steady_clock::now() + 15s;
+    while (bystander_steps < at_least && bystander_error.empty() &&
+           std::chrono::steady_clock::now() < deadline)
+      std::this_thread::sleep_for(10ms);
+  };
+  wait_steps(1);
+  const int steps_before = bystander_steps;
+
+  auto expect_error = [](auto&& fn, ErrorCode code, const std::string& needle) {
+    try {
+      fn();
+      ADD_FAILURE() << "no error; expected " << to_string(code);
+    } catch (const ServerError& e) {
+      EXPECT_EQ(e.code(), code) << e.what();
+      EXPECT_NE(std::string(e.what()).find(needle), std::string::npos) << e.what();
+    }
+  };
+  expect_error([&] { env.step(0); }, ErrorCode::kNotReset, "before the first reset");
+  env.reset();
+  expect_error([&] { env.step(7); }, ErrorCode::kInvalidAction, "action 7");
+  expect_error([&] { env.step(-1); }, ErrorCode::kInvalidAction, "action -1");
+  expect_error([&] { owner.make_env(env_options(server.id(), 1, 100000, 100000)); },
+               ErrorCode::kInvalidArgument, "100000x100000");
+  expect_error([&] { owner.make_env(env_options(server.id(), 1, 64, 64, "nightmare")); },
+               ErrorCode::kInvalidArgument, "nightmare");
+  EnvOptions bad_backend = env_options(server.id(), 1);
+  bad_backend.render_backend = "vulkan";
+  expect_error([&] { owner.make_env(bad_backend); }, ErrorCode::kInvalidArgument, "vulkan");
+  EnvOptions bad_scenario = env_options(server.id(), 1);
+  bad_scenario.scenario = "castle";
+  expect_error([&] { owner.make_env(bad_scenario); }, ErrorCode::kInvalidArgument, "castle");
+
+  other.handshake(server.id());
+  std::string msg;
+  EXPECT_EQ(raw_step(other, server.id(), env.id(), 0, &msg), ErrorCode::kNotOwner) << msg;
+  EXPECT_EQ(raw_step(other, server.id(), env.id() + (1ull << 32), 0, &msg), ErrorCode::kUnknownEnv) << msg;
+  EXPECT_NE(msg.find(std::to_string(env.id() + (1ull << 32))), std::string::npos) << msg;
+  EXPECT_EQ(raw_step(other, server.id(), 999999999, 0, &msg), ErrorCode::kUnknownEnv) << msg;
+
+  // Unknown request kind.
+  {
+    wire::Request req;
+    req.kind(static_cast<wire::RequestKind>(77));
+    wire::Reply reply;
+    detail::Call call;
+    call.control = &reply;
+    other.core()->send(req, call, server.id());
+    try {
+      other.core()->wait(call, "an unknown request", 10s);
+      ADD_FAILURE() << "unknown request kind accepted";
+    } catch (const ServerError& e) {
+      EXPECT_EQ(e.code(), ErrorCode::kUnknownRequest);
+      EXPECT_NE(std::string(e.what()).find("77"), std::string::npos) << e.what();
+    }
+  }
+
+  // Step after the episode ended.
+  env.reset();
+  while (!env.step(2).done()) {
+  }
+  expect_error([&] { env.step(2); }, ErrorCode::kEpisodeOver, "after the episode ended");
+  // The env itself still works after all that.
+  EXPECT_EQ(env.reset().observation.step, 0);
+  EXPECT_EQ(env.step(0).observation.step, 1);
+
+  wait_steps(steps_before + 10);
+  stop = true;
+  bystander.join();
+  EXPECT_EQ(bystander_error, "");
+  EXPECT_GE(steps_before, 1);
+  EXPECT_GE(bystander_steps.load(), steps_before + 10) << "the bystander kept being served";
+  EXPECT_EQ(kill(server.pid(), 0), 0) << "server died";
+}
+
+TEST(ServerIntegration, EightClientsAtOnce) {
+  const int domain = private_domain();
+  ServerProcess server(kServer, domain, {"--status-ms", "200"});
+  constexpr int kClients = 8;
+  std::vector<std::thread> threads;
+  std::vector<std::string> errors(kClients);
+  std::vector<int> episodes(kClients, 0);
+  for (int i = 0; i < kClients; ++i) {
+    threads.emplace_back([&, i] {
+      try {
+        Client c(client_options(domain, "client-" + std::to_string(i)));
+        Env e = c.make_env(env_options(server.id(), 100 + i));
+        for (int ep = 0; ep < 2; ++ep) {
+          e.reset();
+          int steps = 0;
+          while (!e.step((steps++ + i) % 3).done()) {
+          }
+          ++episodes[i];
+        }
+      } catch (const std::exception& ex) {
+        errors[i] = ex.what();
+      }
+    });
+  }
+  for (auto& t : threads) t.join();
+  for (int i = 0; i < kClients; ++i) {
+    EXPECT_EQ(errors[i], "") << "client " << i;
+    EXPECT_EQ(episodes[i], 2) << "client " << i;
+  }
+}
+
+// Waits until the server's status reports `envs` open envs; returns the last count seen.
+int wait_for_envs_open(Client& client, uint64_t server, int envs, std::chrono::milliseconds timeout) {
+  const auto deadline = std::chrono::steady_clock::now() + timeout;
+  int seen = -1;
+  while (std::chrono::steady_clock::now() < deadline) {
+    for (const ServerInfo& s : client.servers())
+      if (s.id == server) seen = static_cast<int>(s.envs_open);
+    if (seen == envs) return seen;
+    std::this_thread::sleep_for(50ms);
+  }
+  return seen;
+}
+
+TEST(ServerIntegration, KilledClientHasItsEnvsReclaimed) {
+  const int domain = private_domain();
+  ServerProcess server(kServer, domain, {"--status-ms", "100", "--lease-ms", "1500"});
+  int out[2];
+  ASSERT_EQ(pipe(out), 0);
+  const pid_t child = fork();
+  ASSERT_GE(child, 0);
+  if (child == 0) {
+    dup2(out[1], STDOUT_FILENO);
+    close(out[0]);
+    close(out[1]);
+    const std::string d = std::to_string(domain), s = std::to_string(server.id());
+    execl(LANGGROUND_CHILD_CLIENT_PATH, LANGGROUND_CHILD_CLIENT_PATH, d.c_str(), s.c_str(), "3",
+          static_cast<char*>(nullptr));
+    _exit(127);
+  }
+  close(out[1]);
+  char buf[16] = {0};
+  ASSERT_GT(read(out[0], buf, 5), 0);
+  close(out[0]);
+  ASSERT_EQ(std::string(buf, 5), "READY");
+
+  Client observer(client_options(domain, "observer"));
+  ASSERT_EQ(wait_for_envs_open(observer, server.id(), 3, 10s), 3);
+  kill(child, SIGKILL);
+  waitpid(child, nullptr, 0);
+  EXPECT_EQ(wait_for_envs_open(observer, server.id(), 0, 10s), 0);
+  EXPECT_NE(server.log().find("lease expired"), std::string::npos) << server.log();
+  // The server keeps serving.
+  Env env = observer.make_env(env_options(server.id(), 1));
+  EXPECT_EQ(env.reset().observation.step, 0);
+}
+
+TEST(ServerIntegration, ShutdownLeavesNothingInDevShm) {
+  const int domain = private_domain();
+  auto server = std::make_unique<ServerProcess>(kServer, domain, std::vector<std::string>{"--status-ms", "200"});
+  {
+    Client client(client_options(domain));
+    Env env = client.make_env(env_options(server->id(), 2));
+    env.reset();
+    env.step(2);
+  }
+  const std::vector<std::string> files = server->shm_files();
+  EXPECT_FALSE(files.empty()) << "the server uses shared memory";
+  EXPECT_EQ(server->stop(SIGTERM), 0);
+  for (const std::string& f : files) EXPECT_NE(access(f.c_str(), F_OK), 0) << f << " left behind";
+  EXPECT_NE(server->log().find("stopped"), std::string::npos);
+}
+
+TEST(ServerIntegration, VectorEnvOverTwoServersWithAutoreset) {
+  const int domain = private_domain();
+  ServerProcess a(kServer, domain, {"--status-ms", "200"});
+  ServerProcess b(kServer, domain, {"--status-ms", "200"});
+  Client client(client_options(domain));
+  client.wait_for_servers(2, 15s);
+  VectorEnv venv = VectorEnv::make(client, 6, env_options(0, 40));
+  ASSERT_EQ(venv.size(), 6u);
+  int on_a = 0, on_b = 0;
+  for (size_t i = 0; i < venv.size(); ++i) {
+    on_a += venv.env(i).server_id() == a.id();
+    on_b += venv.env(i).server_id() == b.id();
+  }
+  EXPECT_EQ(on_a, 3);
+  EXPECT_EQ(on_b, 3);
+  venv.reset(1000);
+  std::vector<int> actions(6, 2);
+  int finished = 0;
+  for (int t = 0; t < 70; ++t) {
+    const auto& rs = venv.step(actions);
+    for (const StepResult& r : rs) {
+      if (r.done()) {
+        ++finished;
+        EXPECT_EQ(r.observation.step, 0) << "autoreset returns the new episode's first frame";
+        EXPECT_GE(r.info.episode, 2u);
+      }
+    }
+  }
+  EXPECT_GE(finished, 6);
+}
+
+}  // namespace
+}  // namespace langground
+
+namespace langground {
+namespace {
+
+TEST(ServerIntegration, CycloneDdsClientCreatesAndStepsAnEnv) {
+#ifndef LANGGROUND_CYCLONE_CLIENT_PATH
+  GTEST_SKIP() << "built without Cyclone DDS";
+#else
+  const int domain = private_domain();
+  ServerProcess server(kServer, domain, {"--status-ms", "200"});
+  const std::string cmd = std::string(LANGGROUND_CYCLONE_CLIENT_PATH) + " " +
+                          std::to_string(domain) + " " + std::to_string(server.id()) + " 2>&1";
+  FILE* out = popen(cmd.c_str(), "r");
+  ASSERT_NE(out, nullptr);
+  std::string text;
+  char buf[512];
+  while (fgets(buf, sizeof buf, out)) text += buf;
+  const int status = pclose(out);
+  EXPECT_EQ(WEXITSTATUS(status), 0) << text;
+  EXPECT_NE(text.find("OK env"), std::string::npos) << text;
+#endif
+}
+
+}  // namespace
+}  // namespace langground
