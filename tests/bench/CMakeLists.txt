@@ -7,4 +7,5 @@ endif()
 if(TARGET langground_client AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/bench_dds.cpp)
   add_executable(langground-bench-dds bench_dds.cpp)
   target_link_libraries(langground-bench-dds PRIVATE langground_client langground_sim langground_render Threads::Threads)
+  add_dependencies(langground-bench-dds langground-server)  # it starts the server binary beside it
 endif()
