@@ -5,7 +5,6 @@
 
 #include "trainer/cli_args.h"
 #include "trainer/commands.h"
-#include "trainer/policy/policy_commands.h"
 
 namespace {
 

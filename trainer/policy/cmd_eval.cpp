@@ -1,7 +1,7 @@
 #include <cstdio>
 
 #include "trainer/cli_args.h"
-#include "trainer/policy/policy_commands.h"
+#include "trainer/commands.h"
 #include "trainer/policy/policy_runs.h"
 
 namespace langground::trainer {

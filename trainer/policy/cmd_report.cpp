@@ -5,7 +5,7 @@
 
 #include "trainer/cli_args.h"
 #include "server/sim/atomic_file.h"
-#include "trainer/policy/policy_commands.h"
+#include "trainer/commands.h"
 #include "trainer/policy/report.h"
 
 namespace langground::trainer {

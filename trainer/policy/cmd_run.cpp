@@ -9,7 +9,7 @@
 #include "trainer/cli_args.h"
 #include "trainer/collector.h"
 #include "trainer/dataset.h"
-#include "trainer/policy/policy_commands.h"
+#include "trainer/commands.h"
 #include "trainer/policy/policy_runs.h"
 #include "trainer/policy/report.h"
 #include "trainer/sdk_frame_source.h"
@@ -29,8 +29,11 @@ struct Preset {
   const char* cost;  // on the 2-core reference machine
 };
 
+// quick uses beta = 1: in its ~300 optimizer steps a beta of 20 drives the KL to ~0.01 nats
+// (posterior collapse), which leaves the policy nothing to see; the paper's beta = 20 needs the
+// paper's training length.
 const Preset kPresets[] = {
-    {"quick", 150, 8, 20, 150000, 500, "about 15 minutes"},
+    {"quick", 150, 8, 1, 150000, 500, "about 15 minutes"},
     {"paper", 1000, 1000, 20, 10000000, 1000, "days: 1000 beta-DRAW epochs on ~20k frames (~1.5 h per 100 "
                                               "epochs) and 10M A3C steps (hours at the measured steps/s)"},
 };
@@ -55,7 +58,8 @@ int cmd_run(int argc, char** argv) {
       .flag("out", "DIR", "where everything goes", "runs/quick")
       .flag("difficulty", "easy|medium", "layout the policy learns", "easy")
       .flag("seed", "S", "seed of every stage", "1")
-      .flag("policy-steps", "N", "override the preset's A3C env steps", "0");
+      .flag("policy-steps", "N", "override the preset's A3C env steps", "0")
+      .flag("beta", "B", "override the preset's beta", "0");
   add_connection_flags(args);
   if (!args.parse(argc, argv)) return 0;
   const Preset& preset = find_preset(args.str("preset"));
@@ -89,12 +93,12 @@ int cmd_run(int argc, char** argv) {
                 static_cast<long long>(st.episodes), seconds_since(t0));
   }
   // 2. beta-DRAW.
-  std::printf("[2/4] training beta-DRAW (beta = %g, %lld epochs)\n", preset.beta, static_cast<long long>(preset.draw_epochs));
   TrainDrawOptions td;
   td.data_dir = data;
   td.out_path = out + "/draw.pt";
-  td.beta = preset.beta;
+  td.beta = args.number("beta") > 0 ? args.number("beta") : preset.beta;
   td.epochs = preset.draw_epochs;
+  std::printf("[2/4] training beta-DRAW (beta = %g, %lld epochs)\n", td.beta, static_cast<long long>(td.epochs));
   td.seed = seed;
   TrainDrawResult dr = train_draw(td);
   std::printf("      loss %.1f per frame, %.0f frames/s (%.0f s)\n", dr.last_loss, dr.frames_per_s, seconds_since(t0));
