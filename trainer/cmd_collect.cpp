@@ -1,5 +1,6 @@
 // langground-train collect: frames from benchmark envs (via the client SDK) -> a dataset.
 #include <algorithm>
+#include <chrono>
 #include <cstdio>
 
 #include "trainer/cli_args.h"
@@ -64,10 +65,15 @@ int cmd_collect(int argc, char** argv) {
   info.height = int(height);
   DatasetWriter writer(args.str("out"), info, args.on("force"));
   const int64_t every = std::max<int64_t>(1, options.episodes / 100);
+  const auto started = std::chrono::steady_clock::now();
   const CollectStats stats = collect_frames(*source, writer, options, [&](const CollectStats& s) {
-    if (s.episodes % every == 0 || s.episodes == options.episodes)
-      std::fprintf(stderr, "\rcollect: %lld/%lld episodes, %lld frames", (long long)s.episodes,
-                   (long long)options.episodes, (long long)s.frames);
+    if (s.episodes % every != 0 && s.episodes != options.episodes) return;
+    const double elapsed =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+    const double rate = s.frames / std::max(1e-9, elapsed);
+    const double eta = elapsed / s.episodes * (options.episodes - s.episodes);
+    std::fprintf(stderr, "\rcollect: %lld/%lld episodes, %lld frames, %.0f frames/s, ETA %.0f s   ",
+                 (long long)s.episodes, (long long)options.episodes, (long long)s.frames, rate, eta);
   });
   writer.finish();
   std::fprintf(stderr, "\ncollect: wrote %lld frames from %lld episodes to %s (checksum %s)\n",
