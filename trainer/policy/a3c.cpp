@@ -1,6 +1,8 @@
 #include "trainer/policy/a3c.h"
 
+#include <fcntl.h>
 #include <sys/stat.h>
+#include <unistd.h>
 
 #include <atomic>
 #include <chrono>
@@ -98,6 +100,10 @@ void save_archive(const std::string& path, const PolicyBundle& b, torch::optim::
   ar.write("meta", json_to_tensor(meta));
   const std::string tmp = path + ".tmp";
   ar.save_to(tmp);
+  if (const int fd = ::open(tmp.c_str(), O_RDONLY); fd >= 0) {  // durable before it replaces the old one
+    ::fsync(fd);
+    ::close(fd);
+  }
   if (std::rename(tmp.c_str(), path.c_str()) != 0)
     throw std::runtime_error("cannot move checkpoint into place at '" + path + "'");
 }
@@ -142,12 +148,6 @@ struct EpisodeRecord {
 };
 
 }  // namespace
-
-void save_policy_checkpoint(const std::string& path, const PolicyBundle& bundle, const void* optimizer,
-                            const std::string& optimizer_kind) {
-  save_archive(path, bundle, static_cast<torch::optim::Optimizer*>(const_cast<void*>(optimizer)),
-               optimizer_kind, {});
-}
 
 PolicyBundle load_policy_checkpoint(const std::string& path) { return load_archive(path).bundle; }
 

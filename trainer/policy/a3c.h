@@ -58,10 +58,9 @@ struct PolicyBundle {
   TrainCounters counters;
 };
 
-void save_policy_checkpoint(const std::string& path, const PolicyBundle& bundle,
-                            const void* optimizer /* torch::optim::Optimizer*, may be null */,
-                            const std::string& optimizer_kind);
-// Throws std::runtime_error naming the path for a missing or damaged file.
+// The trainer writes DIR/policy.pt (policy, optimizer, counters, vocabulary, encoder path)
+// atomically at segment boundaries and at the end. Throws std::runtime_error naming the path for
+// a missing or damaged file.
 PolicyBundle load_policy_checkpoint(const std::string& path);
 
 using EnvBatchFactory = std::function<std::unique_ptr<EnvBatch>(int worker)>;
