@@ -70,6 +70,11 @@ ErrorCode from_wire(wire::ErrorCode c) {
     case wire::ERROR_BACKEND_UNAVAILABLE: return ErrorCode::kBackendUnavailable;
     case wire::ERROR_UNKNOWN_REQUEST: return ErrorCode::kUnknownRequest;
     case wire::ERROR_INTERNAL: return ErrorCode::kInternal;
+    case wire::ERROR_SCENARIO_NOT_FOUND: return ErrorCode::kScenarioNotFound;
+    case wire::ERROR_SCENARIO_EXISTS: return ErrorCode::kScenarioExists;
+    case wire::ERROR_SCENARIO_READ_ONLY: return ErrorCode::kScenarioReadOnly;
+    case wire::ERROR_SCENARIO_INVALID: return ErrorCode::kScenarioInvalid;
+    case wire::ERROR_PERMISSION_DENIED: return ErrorCode::kPermissionDenied;
   }
   return ErrorCode::kInternal;
 }
@@ -313,6 +318,7 @@ void ClientCore::handshake(uint64_t server_id) {
   req.kind(wire::REQUEST_HANDSHAKE);
   req.client_name(options_.name);
   wire::Reply reply;
+  const auto started = std::chrono::steady_clock::now();
   for (;;) {
     Call call;
     call.control = &reply;
@@ -321,6 +327,25 @@ void ClientCore::handshake(uint64_t server_id) {
       wait(call, "the handshake", std::chrono::milliseconds(200));
       break;
     } catch (const TimeoutError&) {
+      // A server of another protocol version cannot decode our requests (nor we its replies) when
+      // the layouts differ, so it cannot say so itself; its status (a layout every version
+      // shares) tells.
+      uint32_t theirs = 0;
+      {
+        std::lock_guard<std::mutex> lock(mutex_);
+        if (auto st = statuses_.find(server_id); st != statuses_.end())
+          theirs = st->second.info.protocol_version;
+      }
+      if (theirs != 0 && theirs != options_.protocol_version &&
+          std::chrono::steady_clock::now() - started >= std::chrono::seconds(1)) {
+        const std::string msg =
+            "the server speaks protocol version " + std::to_string(theirs) + ", this client protocol version " +
+            std::to_string(options_.protocol_version) +
+            ", and neither can decode the other's requests and replies; use a client and server built "
+            "from the same langground release";
+        throw VersionMismatchError(ErrorCode::kVersionMismatch,
+                                   server_text(server_id) + " did not answer the handshake: " + msg, msg);
+      }
       if (std::chrono::steady_clock::now() >= deadline)
         throw TimeoutError("timed out after " + std::to_string(options_.connect_timeout.count()) +
                            " ms waiting for the handshake reply from " + server_text(server_id));

@@ -14,6 +14,9 @@ EmbeddedServer::EmbeddedServer(const EmbeddedServerOptions& o) {
   so.lease_ms = o.lease_ms;
   so.status_ms = o.status_ms;
   so.name = o.name;
+  so.scenario_dir = o.scenario_dir;
+  so.allow_edit = o.allow_edit;
+  so.editor_token = o.editor_token;
   so.quiet = true;
   try {
     server_ = std::make_unique<service::Server>(so);

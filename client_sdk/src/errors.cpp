@@ -17,6 +17,11 @@ const char* to_string(ErrorCode code) {
     case ErrorCode::kBackendUnavailable: return "backend unavailable";
     case ErrorCode::kUnknownRequest: return "unknown request";
     case ErrorCode::kInternal: return "internal";
+    case ErrorCode::kScenarioNotFound: return "scenario not found";
+    case ErrorCode::kScenarioExists: return "scenario exists";
+    case ErrorCode::kScenarioReadOnly: return "scenario read-only";
+    case ErrorCode::kScenarioInvalid: return "scenario invalid";
+    case ErrorCode::kPermissionDenied: return "permission denied";
   }
   return "unknown";
 }

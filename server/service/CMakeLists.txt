@@ -6,6 +6,8 @@ add_library(langground_service STATIC
   env_session.cpp
   id_filter.cpp
   log.cpp
+  scenario_art.cpp
+  scenario_commands.cpp
   server.cpp
   server_options.cpp
   wire_types.cpp

@@ -3,7 +3,11 @@
 #include <dirent.h>
 #include <unistd.h>
 
+#include <cctype>
 #include <cstdlib>
+#include <cstring>
+#include <fstream>
+#include <set>
 #include <memory>
 #include <stdexcept>
 #include <vector>
@@ -88,39 +92,76 @@ fdds::DomainParticipant* create_participant(const TransportOptions& o) {
 
 namespace {
 
-// The shared-memory ports this process listens on: a listener holds "<port>_el" open.
-std::vector<std::string> listened_shm_ports() {
-  std::vector<std::string> ports;
-  DIR* d = opendir("/proc/self/fd");
-  if (!d) return ports;
-  const std::string prefix = "/dev/shm/fastrtps_port", suffix = "_el";
+constexpr const char* kPortPrefix = "/dev/shm/fastrtps_port";
+
+bool is_port_segment(const std::string& t) {
+  if (t.rfind(kPortPrefix, 0) != 0) return false;
+  for (size_t i = std::strlen(kPortPrefix); i < t.size(); ++i)
+    if (!std::isdigit(static_cast<unsigned char>(t[i]))) return false;
+  return t.size() > std::strlen(kPortPrefix);
+}
+
+// The shared-memory port segments process `pid` has open: the ones it listens on (it holds
+// "<port>_el" open) and the ones it has mapped (its own, and its peers' that it writes to).
+std::set<std::string> shm_ports_of(const std::string& pid) {
+  std::set<std::string> ports;
+  const std::string fd_dir = "/proc/" + pid + "/fd";
+  if (DIR* d = opendir(fd_dir.c_str())) {
+    while (dirent* e = readdir(d)) {
+      char target[512];
+      const std::string link = fd_dir + "/" + e->d_name;
+      const ssize_t n = readlink(link.c_str(), target, sizeof target - 1);
+      if (n <= 3) continue;
+      std::string t(target, static_cast<size_t>(n));
+      if (t.compare(t.size() - 3, 3, "_el") == 0) t.resize(t.size() - 3);
+      if (is_port_segment(t)) ports.insert(t);
+    }
+    closedir(d);
+  }
+  std::ifstream maps("/proc/" + pid + "/maps");
+  std::string line;
+  while (std::getline(maps, line)) {
+    const size_t at = line.find(kPortPrefix);
+    if (at == std::string::npos) continue;
+    const std::string t = line.substr(at, line.find(' ', at) - at);
+    if (is_port_segment(t)) ports.insert(t);
+  }
+  return ports;
+}
+
+// Port segments some other live process still has open.
+std::set<std::string> ports_in_use_elsewhere() {
+  std::set<std::string> used;
+  const std::string self = std::to_string(getpid());
+  DIR* d = opendir("/proc");
+  if (!d) return used;
   while (dirent* e = readdir(d)) {
-    char target[512];
-    const std::string link = std::string("/proc/self/fd/") + e->d_name;
-    const ssize_t n = readlink(link.c_str(), target, sizeof target - 1);
-    if (n <= 0) continue;
-    const std::string t(target, static_cast<size_t>(n));
-    if (t.rfind(prefix, 0) == 0 && t.size() > suffix.size() &&
-        t.compare(t.size() - suffix.size(), suffix.size(), suffix) == 0)
-      ports.push_back(t.substr(0, t.size() - suffix.size()));
+    const std::string pid = e->d_name;
+    if (pid.empty() || !std::isdigit(static_cast<unsigned char>(pid[0])) || pid == self) continue;
+    const std::set<std::string> theirs = shm_ports_of(pid);
+    used.insert(theirs.begin(), theirs.end());
   }
   closedir(d);
-  return ports;
+  return used;
 }
 
 }  // namespace
 
 void delete_participant(fdds::DomainParticipant* p) {
   if (!p) return;
-  const std::vector<std::string> before = listened_shm_ports();
+  const std::set<std::string> before = shm_ports_of("self");
   p->delete_contained_entities();
   fdds::DomainParticipantFactory::get_instance()->delete_participant(p);
   // Fast DDS leaves a closed listener's port segment (and its mutex) behind once a peer has
-  // written to it. A port whose "_el" lock is gone has no listener any more: remove its files so
-  // that a clean shutdown leaves nothing in /dev/shm. Ports still locked (another participant of
-  // this process, or a new owner) are left alone.
+  // written to it. Such a segment is removed here when nobody needs it any more: its listener is
+  // gone (no "_el" lock) and no other process has it open. A segment a live peer still has
+  // mapped must stay: a later participant that takes over the port (same participant id)
+  // reopens the same file, and the peer's cached mapping keeps reaching it; were it unlinked, the
+  // newcomer would listen on a fresh file and never hear from that peer.
+  if (before.empty()) return;
+  const std::set<std::string> in_use = ports_in_use_elsewhere();
   for (const std::string& port : before) {
-    if (access((port + "_el").c_str(), F_OK) == 0) continue;
+    if (access((port + "_el").c_str(), F_OK) == 0 || in_use.count(port)) continue;
     unlink(port.c_str());
     const std::string name = port.substr(port.rfind('/') + 1);
     unlink(("/dev/shm/sem." + name + "_mutex").c_str());

@@ -18,7 +18,8 @@ namespace langground::service {
 struct EnvSession {
   EnvSession(uint64_t env_id, uint64_t owner, std::shared_ptr<const sim::Scenario> scenario,
              const sim::EnvConfig& config, std::unique_ptr<render::Renderer> renderer)
-      : id(env_id), owner(owner), env(std::move(scenario), config), renderer(std::move(renderer)) {}
+      : id(env_id), owner(owner), env(scenario, config), renderer(std::move(renderer)),
+        drawn_scenario(std::move(scenario)) {}
 
   uint64_t id;
   uint64_t owner;
@@ -26,6 +27,10 @@ struct EnvSession {
   std::unique_ptr<render::Renderer> renderer;
   bool needs_reset = true;  // no episode started yet
   uint64_t episodes = 0;
+  // The scenario version the renderer draws (rebuilt when a reset adopts a newer one), and the
+  // scenario-command generation last looked at (see ScenarioCommands::generation).
+  std::shared_ptr<const sim::Scenario> drawn_scenario;
+  uint64_t scenario_generation = 0;
 };
 
 // Renders the env's current state into obs (reusing obs's buffers) and fills the instruction,

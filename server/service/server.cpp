@@ -29,10 +29,13 @@
 #include "server/service/env_session.h"
 #include "server/service/id_filter.h"
 #include "server/service/log.h"
+#include "server/service/scenario_art.h"
+#include "server/service/scenario_commands.h"
 #include "server/service/task_queue.h"
 #include "server/service/wire_types.h"
 #include "server/sim/kinematics.h"
 #include "server/sim/scenario.h"
+#include "server/sim/scenario_store.h"
 
 namespace langground::service {
 
@@ -43,6 +46,8 @@ using eprosima::fastrtps::rtps::WriteParams;
 namespace {
 
 struct CreateJob {
+  std::shared_ptr<const sim::Scenario> scenario;  // the newest version when the request came
+  uint64_t generation = 0;                        // of the scenario commands, read before it
   sim::EnvConfig config;
   render::Backend backend = render::Backend::kSoftware;
   int width = 0, height = 0;
@@ -91,6 +96,18 @@ void clear_observation(wire::Observation& obs) {
 
 std::string env_text(uint64_t env_id) { return "env " + std::to_string(env_id); }
 
+bool is_scenario_request(wire::RequestKind k) {
+  return k >= wire::REQUEST_SCENARIO_LIST && k <= wire::REQUEST_SCENARIO_DELETE;
+}
+
+constexpr int kMaxAdminBacklog = 64;
+
+// A scenario command waiting for the admin thread (null: stop).
+struct AdminTask {
+  wire::Request request;
+  SampleIdentity request_id;
+};
+
 }  // namespace
 
 class Server::Impl : public fdds::DataReaderListener {
@@ -105,8 +122,9 @@ class Server::Impl : public fdds::DataReaderListener {
   uint64_t id_ = random_id();
   std::string name_;
   int worker_count_ = 1;
-  std::shared_ptr<const sim::Scenario> scenario_;
-  std::shared_ptr<const render::Assets> assets_;
+  std::unique_ptr<sim::ScenarioStore> store_;
+  std::unique_ptr<ScenarioArt> art_;
+  std::unique_ptr<ScenarioCommands> scenario_commands_;
   ClientRegistry clients_;
   SlotTable slots_;
   std::vector<std::unique_ptr<EnvSession>> sessions_;  // by slot; slot s belongs to worker s % W
@@ -119,6 +137,7 @@ class Server::Impl : public fdds::DataReaderListener {
     wire::Reply reply;  // reused for every reply this worker sends
     wire::Reply batch;  // step results of one request, sent as one sample
     size_t batch_count = 0;
+    size_t batch_bytes = 0;
   };
 
   void start_dds();
@@ -127,6 +146,9 @@ class Server::Impl : public fdds::DataReaderListener {
   void handle_create(const wire::Request& req, const SampleIdentity& rid);
   void dispatch_env_commands(const wire::Request& req, const SampleIdentity& rid, Task::Kind kind);
   void reclaim(ClientRegistry::Removed&& gone, const char* why);
+  void run_admin();
+  std::shared_ptr<const sim::Scenario> adopt_newest_scenario(EnvSession& s);
+  void reset_env(EnvSession& s, const wire::EnvCommand* c);
 
   void run_worker(int index);
   void do_step(Worker& w, Task& t);
@@ -167,14 +189,33 @@ class Server::Impl : public fdds::DataReaderListener {
   bool stopping_ = false;
   bool stopped_ = false;
   std::thread status_thread_;
+  // Scenario commands run here, one at a time, so that checking art in the WAD never holds up
+  // the dispatch of env commands.
+  TaskQueue<std::unique_ptr<AdminTask>> admin_queue_{16};
+  std::atomic<int> admin_backlog_{0};  // queued scenario commands, bounded against floods
+  std::thread admin_thread_;
+  wire::Reply admin_reply_;
 };
 
 Server::Impl::Impl(const ServerOptions& o) : opt_(o), slots_(o.max_envs) {
   name_ = o.name.empty() ? default_name() : o.name;
   worker_count_ = o.workers > 0 ? o.workers : std::max(1u, std::thread::hardware_concurrency());
-  scenario_ = std::make_shared<const sim::Scenario>(sim::benchmark_scenario());
-  assets_ = render::Assets::load(o.wad_path.empty() ? render::default_wad_path() : o.wad_path,
-                                 *scenario_);
+  store_ = std::make_unique<sim::ScenarioStore>(o.scenario_dir);
+  for (const std::string& e : store_->load_errors()) log_line("scenario not loaded: " + e);
+  art_ = std::make_unique<ScenarioArt>(o.wad_path.empty() ? render::default_wad_path() : o.wad_path);
+  for (const sim::ScenarioSummary& info : store_->list()) {
+    auto sc = store_->get(info.name);
+    const std::vector<std::string> missing = art_->missing(*sc);
+    if (!missing.empty())
+      log_line("scenario '" + info.name + "' names art missing from the WAD (its envs cannot be "
+               "created): " + missing.front() + (missing.size() > 1 ? " (and more)" : ""));
+  }
+  art_->assets(*store_->get(sim::ScenarioStore::kBuiltinName));  // fails early on a bad WAD
+  if (!o.scenario_dir.empty())
+    log_line("scenarios from '" + o.scenario_dir + "': " + std::to_string(store_->list().size()) +
+             " (benchmark included)");
+  scenario_commands_ = std::make_unique<ScenarioCommands>(
+      *store_, *art_, EditPolicy{o.allow_edit, o.editor_token}, name_);
   sessions_.resize(o.max_envs);
   for (int i = 0; i < worker_count_; ++i) workers_.push_back(std::make_unique<Worker>());
   for (int i = 0; i < worker_count_; ++i)
@@ -185,6 +226,7 @@ Server::Impl::Impl(const ServerOptions& o) : opt_(o), slots_(o.max_envs) {
     stop();
     throw;
   }
+  admin_thread_ = std::thread([this] { run_admin(); });
   status_thread_ = std::thread([this] { run_status(); });
 }
 
@@ -231,6 +273,10 @@ void Server::Impl::stop() {
   if (request_reader_) request_reader_->set_listener(nullptr);
   { std::lock_guard<std::mutex> wait_for_dispatch(dispatch_mutex_); }
   if (status_thread_.joinable()) status_thread_.join();
+  if (admin_thread_.joinable()) {
+    admin_queue_.push(nullptr);
+    admin_thread_.join();
+  }
   for (auto& w : workers_) {
     Task t;
     t.kind = Task::Kind::kStop;
@@ -328,6 +374,24 @@ void Server::Impl::handle_request(const wire::Request& req, const SampleIdentity
     case wire::REQUEST_CLOSE_ENV:
       dispatch_env_commands(req, rid, Task::Kind::kClose);
       return;
+    default:
+      break;
+  }
+  if (is_scenario_request(req.kind())) {
+    if (!clients_.touch(client))
+      return send_error(r, client, req.seq(), 0, req.kind(), 0, wire::ERROR_NOT_CONNECTED,
+                        not_connected_text(client), rid);
+    if (admin_backlog_.load() >= kMaxAdminBacklog)
+      return send_error(r, client, req.seq(), 0, req.kind(), 0, wire::ERROR_CAPACITY,
+                        "server '" + name_ + "' has " + std::to_string(kMaxAdminBacklog) +
+                            " scenario commands queued already; retry later",
+                        rid);
+    ++admin_backlog_;
+    auto task = std::make_unique<AdminTask>();
+    task->request = req;
+    task->request_id = rid;
+    admin_queue_.push(std::move(task));
+    return;
   }
   send_error(r, client, req.seq(), wire::ITEM_WHOLE_REQUEST, req.kind(), 0,
              wire::ERROR_UNKNOWN_REQUEST,
@@ -359,9 +423,16 @@ void Server::Impl::handle_create(const wire::Request& req, const SampleIdentity&
   if (!clients_.touch(client)) return fail(wire::ERROR_NOT_CONNECTED, not_connected_text(client));
   const wire::CreateEnvArgs& a = req.create();
   auto job = std::make_unique<CreateJob>();
-  if (!a.scenario().empty() && a.scenario() != scenario_->name)
-    return fail(wire::ERROR_INVALID_ARGUMENT, "unknown scenario '" + a.scenario() + "' (server '" +
-                                                  name_ + "' hosts: '" + scenario_->name + "')");
+  job->generation = scenario_commands_->generation();
+  try {
+    job->scenario = store_->get(a.scenario().empty() ? sim::ScenarioStore::kBuiltinName : a.scenario());
+  } catch (const sim::ScenarioNotFound&) {
+    std::string names;
+    for (const sim::ScenarioSummary& info : store_->list())
+      names += (names.empty() ? "'" : ", '") + info.name + "'";
+    return fail(wire::ERROR_INVALID_ARGUMENT, "create env: unknown scenario '" + a.scenario() +
+                                                  "' (server '" + name_ + "' hosts: " + names + ")");
+  }
   try {
     job->config.difficulty = sim::parse_difficulty(a.difficulty().empty() ? "easy" : a.difficulty());
     job->config.split = sim::parse_split(a.split().empty() ? "train" : a.split());
@@ -503,10 +574,19 @@ void Server::Impl::run_worker(int index) {
   for (size_t s = index; s < sessions_.size(); s += worker_count_) sessions_[s].reset();
 }
 
+// A batch sample stays well below the shared-memory message limit (4 MiB), so it never fragments.
+constexpr size_t kMaxBatchBytes = 1u << 20;
+
 void Server::Impl::do_step(Worker& w, Task& t) {
-  if (t.batch_first) w.batch_count = 0;
+  if (t.batch_first) w.batch_count = w.batch_bytes = 0;
+  const EnvSession* s = lookup(t.env_id);
+  const size_t frame = s ? static_cast<size_t>(s->renderer->width()) * s->renderer->height() * 3 : 0;
+  if (w.batch_count > 0 && w.batch_bytes + frame > kMaxBatchBytes) flush_batch(w, t);
   wire::Observation& obs = next_batch_slot(w, t);
-  if (step_into(w, t, obs)) ++w.batch_count;
+  if (step_into(w, t, obs)) {
+    ++w.batch_count;
+    w.batch_bytes += frame;
+  }
   if (t.batch_last) flush_batch(w, t);
 }
 
@@ -532,7 +612,7 @@ void Server::Impl::flush_batch(Worker& w, const Task& t) {
   b.more_items().resize(w.batch_count - 1);
   b.more_env_ids().resize(w.batch_count - 1);
   send(b, t.request_id);
-  w.batch_count = 0;
+  w.batch_count = w.batch_bytes = 0;
 }
 
 // Runs one reset/step; on success fills `obs` (and the batch header or more_* entry) and returns
@@ -575,19 +655,12 @@ bool Server::Impl::step_into(Worker& w, Task& t, wire::Observation& obs) {
   }
   sim::StepOutcome out;
   if (c.reset()) {
-    if (c.has_seed())
-      s->env.reset(c.seed());
-    else
-      s->env.reset();
+    reset_env(*s, &c);
     s->needs_reset = false;
-    ++s->episodes;
   } else {
     out = s->env.step(c.action());
     steps_.fetch_add(1, std::memory_order_relaxed);
-    if (s->env.done() && c.autoreset()) {
-      s->env.reset();
-      ++s->episodes;
-    }
+    if (s->env.done() && c.autoreset()) reset_env(*s, nullptr);
   }
   fill_observation(*s, obs);
   obs.reward(out.reward);
@@ -595,6 +668,77 @@ bool Server::Impl::step_into(Worker& w, Task& t, wire::Observation& obs) {
   obs.truncated(out.truncated);
   obs.success(out.success);
   return true;
+}
+
+// A reset adopts the newest version of the env's scenario (a running episode never changes).
+// Returns the version the next reset will use.
+std::shared_ptr<const sim::Scenario> Server::Impl::adopt_newest_scenario(EnvSession& s) {
+  const uint64_t generation = scenario_commands_->generation();
+  if (generation == s.scenario_generation) return s.drawn_scenario;  // nothing changed since
+  s.scenario_generation = generation;
+  std::shared_ptr<const sim::Scenario> newest;
+  try {
+    newest = store_->get(s.env.scenario().name);
+  } catch (const sim::ScenarioNotFound&) {
+    return s.drawn_scenario;  // deleted: the env keeps the version it has
+  }
+  if (newest == s.env.scenario_ptr()) return newest;
+  try {
+    s.env.set_scenario_at_reset(newest);
+  } catch (const std::invalid_argument& e) {
+    log_line(env_text(s.id) + " keeps scenario '" + newest->name + "' version " +
+             std::to_string(s.env.scenario().version) + ": " + e.what());
+    return s.drawn_scenario;
+  }
+  return newest;
+}
+
+void Server::Impl::reset_env(EnvSession& s, const wire::EnvCommand* c) {
+  std::shared_ptr<const sim::Scenario> next = adopt_newest_scenario(s);
+  std::unique_ptr<render::Renderer> renderer;
+  if (next != s.drawn_scenario) {
+    // A new version: a renderer for it, made before the switch so that a failure leaves the env
+    // whole on its old version (its art is shared with every env that uses the same art).
+    try {
+      renderer = render::make_renderer(s.renderer->backend(), art_->assets(*next), next,
+                                       s.renderer->width(), s.renderer->height());
+    } catch (const std::exception& e) {
+      log_line(env_text(s.id) + " keeps scenario '" + next->name + "' version " +
+               std::to_string(s.drawn_scenario->version) + ": cannot draw version " +
+               std::to_string(next->version) + ": " + e.what());
+      s.env.set_scenario_at_reset(s.drawn_scenario);
+    }
+  }
+  if (c && c->has_seed())
+    s.env.reset(c->seed());
+  else
+    s.env.reset();
+  ++s.episodes;
+  if (renderer) {
+    s.renderer = std::move(renderer);
+    s.drawn_scenario = std::move(next);
+  }
+}
+
+void Server::Impl::run_admin() {
+  for (;;) {
+    std::unique_ptr<AdminTask> task = admin_queue_.pop();
+    if (!task) break;
+    const wire::Request& req = task->request;
+    wire::Reply& r = admin_reply_;
+    begin(r, req.client_id(), req.seq(), 0, req.kind(), 0);
+    clear_observation(r.obs());
+    scenario_commands_->handle(req, r);
+    if (r.error() == wire::ERROR_NONE && req.kind() != wire::REQUEST_SCENARIO_LIST &&
+        req.kind() != wire::REQUEST_SCENARIO_GET && !opt_.quiet)
+      log_line("client " + std::to_string(req.client_id()) + ": scenario '" +
+               (r.scenarios().empty() ? req.scenario().name() : r.scenarios()[0].name()) + "' " +
+               (req.kind() == wire::REQUEST_SCENARIO_DELETE
+                    ? std::string("deleted")
+                    : "now at version " + std::to_string(r.scenarios()[0].version())));
+    send(r, task->request_id);
+    --admin_backlog_;
+  }
 }
 
 void Server::Impl::do_create(Worker& w, Task& t) {
@@ -606,10 +750,18 @@ void Server::Impl::do_create(Worker& w, Task& t) {
     slots_.release(t.env_id);
     send_error(r, t.client_id, t.seq, 0, wire::REQUEST_CREATE_ENV, 0, code, msg, t.request_id);
   };
+  std::shared_ptr<const render::Assets> assets;
   try {
-    auto renderer = render::make_renderer(job.backend, assets_, scenario_, job.width, job.height);
-    sessions_[slot] = std::make_unique<EnvSession>(t.env_id, t.client_id, scenario_, job.config,
+    assets = art_->assets(*job.scenario);
+  } catch (const std::exception& e) {
+    return fail(wire::ERROR_SCENARIO_INVALID, "create env: scenario '" + job.scenario->name +
+                                                  "' cannot be drawn: " + e.what());
+  }
+  try {
+    auto renderer = render::make_renderer(job.backend, assets, job.scenario, job.width, job.height);
+    sessions_[slot] = std::make_unique<EnvSession>(t.env_id, t.client_id, job.scenario, job.config,
                                                    std::move(renderer));
+    sessions_[slot]->scenario_generation = job.generation;
   } catch (const std::invalid_argument& e) {
     return fail(wire::ERROR_INVALID_ARGUMENT, std::string("create env: ") + e.what());
   } catch (const std::exception& e) {
@@ -624,8 +776,8 @@ void Server::Impl::do_create(Worker& w, Task& t) {
   spec.width(static_cast<uint32_t>(job.width));
   spec.height(static_cast<uint32_t>(job.height));
   spec.num_actions(sim::kNumActions);
-  spec.max_steps(static_cast<uint32_t>(scenario_->max_steps));
-  spec.scenario() = scenario_->name;
+  spec.max_steps(static_cast<uint32_t>(job.scenario->max_steps));
+  spec.scenario() = job.scenario->name;
   spec.difficulty() = job.difficulty;
   spec.split() = job.split;
   spec.render_backend() = job.backend_name;

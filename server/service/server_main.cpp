@@ -39,6 +39,11 @@ int main(int argc, char** argv) {
              " ms, " +
              (options.transport.profile_file.empty() ? std::string("loopback only")
                                                      : "profile " + options.transport.profile_file));
+    log_line(std::string("scenario edits: ") +
+             (options.allow_edit ? "allowed for every client"
+              : !options.editor_token.empty()
+                  ? "allowed for requests carrying the editor token"
+                  : "off (scenarios are read-only; --allow-edit or --editor-token T enables them)"));
     int sig = 0;
     sigwait(&stop_signals, &sig);
     log_line(std::string("received ") + (sig == SIGINT ? "SIGINT" : "SIGTERM") + "; shutting down");

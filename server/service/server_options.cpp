@@ -37,7 +37,11 @@ std::string server_usage() {
          "  --shm-mb N        shared-memory segment size in MiB (default 32)\n"
          "  --name NAME       server name shown to clients\n"
          "  --wad FILE        Doom IWAD with the art (default: Freedoom)\n"
-         "  --quiet           no per-client log lines\n";
+         "  --quiet           no per-client log lines\n"
+         "  --scenario-dir D  load scenarios from D at start and save edits there (default: in memory)\n"
+         "  --allow-edit      every client may create, change and delete scenarios\n"
+         "  --editor-token T  only requests carrying token T may edit scenarios\n"
+         "                    (default: scenarios are read-only over the network)\n";
 }
 
 ServerOptions parse_server_args(const std::vector<std::string>& args, bool* help) {
@@ -75,6 +79,14 @@ ServerOptions parse_server_args(const std::vector<std::string>& args, bool* help
       o.wad_path = value();
     } else if (a == "--quiet") {
       o.quiet = true;
+    } else if (a == "--scenario-dir") {
+      o.scenario_dir = value();
+      if (o.scenario_dir.empty()) throw std::invalid_argument("--scenario-dir: the directory is empty");
+    } else if (a == "--allow-edit") {
+      o.allow_edit = true;
+    } else if (a == "--editor-token") {
+      o.editor_token = value();
+      if (o.editor_token.empty()) throw std::invalid_argument("--editor-token: the token is empty");
     } else {
       throw std::invalid_argument("unknown option '" + a + "' (see --help)");
     }

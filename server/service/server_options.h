@@ -19,6 +19,10 @@ struct ServerOptions {
   std::string name;            // shown in status; empty = "langground@<host>:<pid>"
   std::string wad_path;        // empty = the built-in Freedoom path
   bool quiet = false;          // no per-client log lines
+  // Scenarios: loaded from and persisted to this directory (empty: in memory only).
+  std::string scenario_dir;
+  bool allow_edit = false;     // scenario edits from every client
+  std::string editor_token;    // scenario edits from requests carrying this token
 
   ServerOptions() { transport.shm_segment_bytes = 32u << 20; }
 };

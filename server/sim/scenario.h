@@ -109,6 +109,9 @@ struct Scenario {
 // Throws std::runtime_error naming the file and the offending field on any problem.
 Scenario load_scenario_file(const std::string& path);
 Scenario parse_scenario_json(const std::string& text, const std::string& origin);
+// parse_scenario_json without validate_scenario: the document's structure is checked, its values
+// are not (for callers that collect further problems, e.g. missing art, before validating).
+Scenario decode_scenario_json(const std::string& text, const std::string& origin);
 // The inverse of parse_scenario_json (round-trips exactly).
 std::string scenario_to_json(const Scenario& s);
 

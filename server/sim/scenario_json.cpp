@@ -169,6 +169,16 @@ json layout_json(const Layout& l) {
 }  // namespace
 
 Scenario parse_scenario_json(const std::string& text, const std::string& origin) {
+  Scenario s = decode_scenario_json(text, origin);
+  try {
+    validate_scenario(s);
+  } catch (const std::invalid_argument& e) {
+    throw std::runtime_error(origin + ": invalid scenario: " + e.what());
+  }
+  return s;
+}
+
+Scenario decode_scenario_json(const std::string& text, const std::string& origin) {
   json root;
   try {
     root = json::parse(text);
@@ -218,11 +228,6 @@ Scenario parse_scenario_json(const std::string& text, const std::string& origin)
     throw std::runtime_error(origin + ": " + e.what());
   } catch (const std::runtime_error& e) {
     throw std::runtime_error(origin + ": " + e.what());
-  }
-  try {
-    validate_scenario(s);
-  } catch (const std::invalid_argument& e) {
-    throw std::runtime_error(origin + ": invalid scenario: " + e.what());
   }
   return s;
 }

@@ -166,6 +166,18 @@ std::shared_ptr<const Scenario> ScenarioStore::set_fields(
     const std::string& name, const std::vector<std::pair<std::string, std::string>>& edits) {
   check_writable(name);
   std::lock_guard<std::mutex> lock(mu_);
+  return commit(edited(name, edits));
+}
+
+Scenario ScenarioStore::preview_fields(const std::string& name,
+                                       const std::vector<std::pair<std::string, std::string>>& edits) const {
+  check_writable(name);
+  std::lock_guard<std::mutex> lock(mu_);
+  return edited(name, edits);
+}
+
+Scenario ScenarioStore::edited(const std::string& name,
+                               const std::vector<std::pair<std::string, std::string>>& edits) const {
   auto it = scenarios_.find(name);
   if (it == scenarios_.end()) throw ScenarioNotFound("no scenario named '" + name + "'");
   if (edits.empty()) throw std::invalid_argument("no fields to set");
@@ -199,12 +211,12 @@ std::shared_ptr<const Scenario> ScenarioStore::set_fields(
   }
   Scenario s;
   try {
-    s = parse_scenario_json(doc.dump(), "scenario '" + name + "'");
+    s = decode_scenario_json(doc.dump(), "scenario '" + name + "'");  // commit() validates
   } catch (const std::runtime_error& e) {
     throw std::invalid_argument(e.what());
   }
   s.version = it->second->version + 1;
-  return commit(std::move(s));
+  return s;
 }
 
 void ScenarioStore::remove(const std::string& name) {

@@ -57,6 +57,11 @@ class ScenarioStore {
   // changes. Returns the new version.
   std::shared_ptr<const Scenario> set_fields(const std::string& name,
                                              const std::vector<std::pair<std::string, std::string>>& edits);
+  // What set_fields would commit (edits applied, version bumped), neither validated nor stored:
+  // lets a caller collect further problems (e.g. art missing from a WAD) with the validation's.
+  // Throws what set_fields throws for unknown names, paths and types.
+  Scenario preview_fields(const std::string& name,
+                          const std::vector<std::pair<std::string, std::string>>& edits) const;
   void remove(const std::string& name);  // throws ScenarioNotFound / ScenarioReadOnly
 
   const std::vector<std::string>& load_errors() const { return load_errors_; }
@@ -64,6 +69,8 @@ class ScenarioStore {
 
  private:
   std::shared_ptr<const Scenario> commit(Scenario s);  // caller holds mu_
+  Scenario edited(const std::string& name,
+                  const std::vector<std::pair<std::string, std::string>>& edits) const;  // holds mu_
   void persist(const Scenario& s) const;
   std::string path_for(const std::string& name) const;
   void check_writable(const std::string& name) const;

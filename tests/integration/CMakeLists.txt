@@ -31,3 +31,15 @@ if(CycloneDDS_FOUND AND CYCLONE_IDLC)
   target_compile_definitions(integration_tests PRIVATE
     LANGGROUND_CYCLONE_CLIENT_PATH="$<TARGET_FILE:langground-test-cyclone-client>")
 endif()
+
+# Scenario editing on a running server, through the SDK and langground-ctl.
+add_executable(scenario_integration_tests scenario_integration_test.cpp)
+target_include_directories(scenario_integration_tests PRIVATE ${PROJECT_SOURCE_DIR})
+target_compile_definitions(scenario_integration_tests PRIVATE
+  LANGGROUND_SERVER_PATH="$<TARGET_FILE:langground-server>"
+  LANGGROUND_CTL_PATH="$<TARGET_FILE:langground-ctl>")
+target_link_libraries(scenario_integration_tests
+  PRIVATE langground_client langground_service nlohmann_json::nlohmann_json GTest::gtest_main)
+add_dependencies(scenario_integration_tests langground-server langground-ctl)
+gtest_discover_tests(scenario_integration_tests DISCOVERY_TIMEOUT 30
+  PROPERTIES TIMEOUT 120 ENVIRONMENT "SKIP_DEFAULT_XML_FILE=1")

@@ -292,6 +292,21 @@ int wait_for_envs_open(Client& client, uint64_t server, int envs, std::chrono::m
   return seen;
 }
 
+// Shared-memory files a process owns: Fast DDS keeps "<name>_el" open for each of them.
+std::vector<std::string> owned_shm_files(pid_t pid) {
+  std::vector<std::string> owned;
+  const std::string dir = "/proc/" + std::to_string(pid) + "/fd";
+  for (int fd = 0; fd < 4096; ++fd) {
+    char target[512];
+    const ssize_t n = readlink((dir + "/" + std::to_string(fd)).c_str(), target, sizeof target - 1);
+    if (n <= 0) continue;
+    const std::string t(target, static_cast<size_t>(n));
+    if (t.rfind("/dev/shm/fastrtps_", 0) == 0 && t.size() > 3 && t.compare(t.size() - 3, 3, "_el") == 0)
+      owned.push_back(t.substr(0, t.size() - 3));
+  }
+  return owned;
+}
+
 TEST(ServerIntegration, KilledClientHasItsEnvsReclaimed) {
   const int domain = private_domain();
   ServerProcess server(kServer, domain, {"--status-ms", "100", "--lease-ms", "1500"});
@@ -316,8 +331,16 @@ TEST(ServerIntegration, KilledClientHasItsEnvsReclaimed) {
 
   Client observer(client_options(domain, "observer"));
   ASSERT_EQ(wait_for_envs_open(observer, server.id(), 3, 10s), 3);
+  const std::vector<std::string> child_shm = owned_shm_files(child);
   kill(child, SIGKILL);
   waitpid(child, nullptr, 0);
+  // A killed process cannot clean up; remove what it owned so the test leaves /dev/shm as it was.
+  for (const std::string& f : child_shm) {
+    unlink((f + "_el").c_str());
+    unlink(f.c_str());
+    const std::string name = f.substr(f.rfind('/') + 1);
+    unlink(("/dev/shm/sem." + name + "_mutex").c_str());
+  }
   EXPECT_EQ(wait_for_envs_open(observer, server.id(), 0, 10s), 0);
   EXPECT_NE(server.log().find("lease expired"), std::string::npos) << server.log();
   // The server keeps serving.

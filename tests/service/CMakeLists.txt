@@ -1,6 +1,7 @@
 # Unit tests of the service's parts that need no DDS peer.
 add_executable(service_tests
   client_registry_test.cpp
+  scenario_commands_test.cpp
   server_options_test.cpp
   task_queue_test.cpp
 )

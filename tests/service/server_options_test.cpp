@@ -36,6 +36,17 @@ TEST(ServerOptions, ParsesEveryFlag) {
   EXPECT_TRUE(o.quiet);
 }
 
+TEST(ServerOptions, ScenarioFlags) {
+  const ServerOptions def = parse({});
+  EXPECT_TRUE(def.scenario_dir.empty());
+  EXPECT_FALSE(def.allow_edit) << "scenarios are read-only unless enabled";
+  EXPECT_TRUE(def.editor_token.empty());
+  const ServerOptions o = parse({"--scenario-dir", "/tmp/s", "--allow-edit", "--editor-token", "t"});
+  EXPECT_EQ(o.scenario_dir, "/tmp/s");
+  EXPECT_TRUE(o.allow_edit);
+  EXPECT_EQ(o.editor_token, "t");
+}
+
 void expect_rejected(std::vector<std::string> args, const std::string& needle) {
   try {
     parse(args);
@@ -49,6 +60,8 @@ TEST(ServerOptions, BadValuesAreNamed) {
   expect_rejected({"--domain", "233"}, "233");
   expect_rejected({"--domain", "x1"}, "'x1'");
   expect_rejected({"--workers"}, "needs a value");
+  expect_rejected({"--editor-token", ""}, "--editor-token");
+  expect_rejected({"--scenario-dir"}, "needs a value");
   expect_rejected({"--lease-ms", "5"}, "outside");
   expect_rejected({"--frobnicate"}, "--frobnicate");
 }

@@ -133,5 +133,30 @@ TEST(ScenarioStore, RunningEnvKeepsItsVersionUntilReset) {
   EXPECT_EQ(steps, 3);
 }
 
+TEST(ScenarioStore, PreviewShowsTheEditsWithoutStoringOrValidatingThem) {
+  ScenarioStore store;
+  store.create_copy("mine", "benchmark");
+  const Scenario p = store.preview_fields("mine", {{"episode.max_steps", "0"}, {"room.wall_texture", "NOPE"}});
+  EXPECT_EQ(p.max_steps, 0);  // invalid, but a preview is not validated
+  EXPECT_EQ(p.room.wall_texture, "NOPE");
+  EXPECT_EQ(p.version, 2);
+  EXPECT_EQ(store.get("mine")->version, 1);
+  EXPECT_EQ(store.get("mine")->max_steps, 30);
+  EXPECT_THROW(store.preview_fields("ghost", {{"episode.max_steps", "3"}}), ScenarioNotFound);
+  EXPECT_THROW(store.preview_fields("benchmark", {{"episode.max_steps", "3"}}), ScenarioReadOnly);
+  EXPECT_THROW(store.preview_fields("mine", {{"no.field", "3"}}), std::invalid_argument);
+  EXPECT_THROW(store.set_fields("mine", {{"episode.max_steps", "0"}}), std::invalid_argument);
+  EXPECT_EQ(store.get("mine")->version, 1);
+}
+
+TEST(ScenarioJson, DecodeChecksStructureButNotValues) {
+  Scenario s = benchmark_scenario();
+  s.max_steps = 0;
+  const std::string doc = scenario_to_json(s);
+  EXPECT_EQ(decode_scenario_json(doc, "doc").max_steps, 0);
+  EXPECT_THROW(parse_scenario_json(doc, "doc"), std::runtime_error);
+  EXPECT_THROW(decode_scenario_json("{}", "doc"), std::runtime_error);
+}
+
 }  // namespace
 }  // namespace langground::sim

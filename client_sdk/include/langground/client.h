@@ -30,6 +30,8 @@ struct ClientOptions {
   // Start a server inside this process on `domain` (used like a remote one).
   bool embedded_server = false;
   int embedded_workers = 0;
+  // Sent with scenario edits to a server started with --editor-token (empty: none).
+  std::string editor_token;
 };
 
 class Client {
@@ -49,6 +51,23 @@ class Client {
 
   // Creates an env on options.server_id (0: the known server with the most free capacity).
   Env make_env(const EnvOptions& options);
+
+  // Scenarios on a server (server_id 0: as for make_env). Errors are ServerError with the
+  // server's message: kScenarioNotFound, kScenarioExists, kScenarioReadOnly, kScenarioInvalid
+  // (every offending field and value), kPermissionDenied (edits need --allow-edit, or
+  // --editor-token and ClientOptions::editor_token). A change gives the scenario a new version;
+  // running envs adopt it at their next reset.
+  std::vector<ScenarioInfo> list_scenarios(uint64_t server_id = 0);
+  std::string get_scenario(const std::string& name, uint64_t server_id = 0);  // the JSON document
+  // A copy of `from` named `name` (version 1).
+  ScenarioInfo create_scenario(const std::string& name, const std::string& from = "benchmark",
+                               uint64_t server_id = 0);
+  // Creates or replaces the scenario a complete JSON document names.
+  ScenarioInfo apply_scenario(const std::string& json, uint64_t server_id = 0);
+  // Edits fields; all are checked together and any error changes nothing.
+  ScenarioInfo set_scenario(const std::string& name, const std::vector<FieldEdit>& edits,
+                            uint64_t server_id = 0);
+  void delete_scenario(const std::string& name, uint64_t server_id = 0);
 
   uint64_t id() const;
   int domain() const;

@@ -20,6 +20,10 @@ struct EmbeddedServerOptions {
   int status_ms = 1000;
   std::string name;          // empty: "langground@<host>:<pid>"
   std::string profile_file;  // empty: loopback only
+  // Scenarios (as langground-server's --scenario-dir, --allow-edit, --editor-token).
+  std::string scenario_dir;  // empty: in memory only
+  bool allow_edit = false;
+  std::string editor_token;
 };
 
 class EmbeddedServer {

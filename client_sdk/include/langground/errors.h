@@ -22,6 +22,11 @@ enum class ErrorCode {
   kBackendUnavailable,
   kUnknownRequest,
   kInternal,
+  kScenarioNotFound,
+  kScenarioExists,
+  kScenarioReadOnly,
+  kScenarioInvalid,   // the message lists every offending field and value
+  kPermissionDenied,  // scenario edits not enabled for this client (the message says how)
 };
 const char* to_string(ErrorCode code);
 

@@ -10,7 +10,7 @@
 namespace langground {
 
 // The wire protocol version this SDK speaks.
-constexpr uint32_t kProtocolVersion = 1;
+constexpr uint32_t kProtocolVersion = 2;
 
 // What a server publishes about itself.
 struct ServerInfo {
@@ -24,6 +24,21 @@ struct ServerInfo {
   uint64_t steps_served = 0;
   double steps_per_second = 0;
   uint32_t lease_ms = 0;
+};
+
+// A scenario a server offers (see Client::list_scenarios).
+struct ScenarioInfo {
+  std::string name;
+  int version = 0;         // bumped by every change
+  bool read_only = false;  // the built-in "benchmark"
+  std::string summary;     // classes, instructions, steps (list only)
+};
+
+// One field edit of Client::set_scenario: a dotted path ("episode.max_steps",
+// "classes[3].radius", "rewards.wrong") and a JSON value (a bare word is taken as a string).
+struct FieldEdit {
+  std::string key;
+  std::string value;
 };
 
 struct EnvOptions {
