@@ -9,13 +9,13 @@ PACKAGES=(
   # simulator, images, scenario files
   libeigen3-dev libopencv-dev nlohmann-json3-dev
   # DDS (type support generated at build time by fastddsgen) and the Cyclone interop check
-  libfastrtps-dev fastddsgen fastdds-tools cyclonedds-dev cyclonedds-tools
+  libfastrtps-dev fastddsgen fastdds-tools default-jre-headless cyclonedds-dev cyclonedds-tools
   # headless rendering: EGL + desktop GL (Mesa llvmpipe on CPU machines)
   libegl-dev libgl-dev libopengl-dev libegl-mesa0 libgl1-mesa-dri
   # art
   freedoom
   # trainer: LibTorch; OpenBLAS-openmp, without which LibTorch falls back to reference BLAS (16-27x slower)
-  libtorch-dev libopenblas0-openmp
+  libtorch-dev libopenblas0-openmp libblas-dev
   # tests
   libgtest-dev
 )
