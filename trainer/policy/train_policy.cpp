@@ -131,7 +131,10 @@ EvalResult evaluate_policy(Client& client, const EvalOptions& o) {
   } else {
     throw std::invalid_argument("--agent " + o.agent + ": expected policy or oracle");
   }
-  SdkEnvBatch envs(client, o.envs, env_options(o.scenario, o.difficulty, o.split, width, height, o.seed, 0.0));
+  // MT and ZSL draw their layouts from different streams: with one seed, the two splits would
+  // place the correct object in the same slots episode by episode.
+  const uint64_t seed = o.split == "test" ? o.seed ^ 0x9E3779B97F4A7C15ull : o.seed;
+  SdkEnvBatch envs(client, o.envs, env_options(o.scenario, o.difficulty, o.split, width, height, seed, 0.0));
   std::unique_ptr<VideoRecorder> videos;
   StepRecorder record;
   if (o.videos > 0) {
@@ -139,7 +142,7 @@ EvalResult evaluate_policy(Client& client, const EvalOptions& o) {
     videos = std::make_unique<VideoRecorder>(o.video_dir, o.videos);
     record = [&](const StepResult& b, int a, const StepResult& after) { (*videos)(b, a, after); };
   }
-  EvalResult r = run_episodes(envs, o.episodes, o.seed, choose, record);
+  EvalResult r = run_episodes(envs, o.episodes, seed, choose, record);
   if (!o.out.empty()) sim::write_file_atomically(o.out, r.to_json() + "\n");
   return r;
 }
