@@ -33,6 +33,15 @@ void require_open(const detail::EnvState* s, const char* what) {
 
 }  // namespace
 
+// Sends the env's prepared one-command request and waits for its reply.
+static const StepResult& round_trip(detail::EnvState& s, const std::string& what) {
+  s.call.results = &s.result;
+  s.call.expected = 1;
+  s.core->send(s.request, s.call, s.server_id);
+  s.core->wait(s.call, what, s.core->options().request_timeout, s.env_id);
+  return s.result;
+}
+
 const StepResult& Env::reset(std::optional<uint64_t> seed) {
   require_open(state_.get(), "reset");
   detail::EnvState& s = *state_;
@@ -42,12 +51,8 @@ const StepResult& Env::reset(std::optional<uint64_t> seed) {
   c.seed(seed.value_or(0));
   c.action(0);
   c.autoreset(false);
-  s.call.results = &s.result;
-  s.call.expected = 1;
-  s.core->send(s.request, s.call, s.server_id);
   static const std::string what = "the reset";
-  s.core->wait(s.call, what, s.core->options().request_timeout, s.env_id);
-  return s.result;
+  return round_trip(s, what);
 }
 
 const StepResult& Env::step(int action) {
@@ -58,13 +63,9 @@ const StepResult& Env::step(int action) {
   c.has_seed(false);
   c.action(action);
   c.autoreset(false);
-  s.call.results = &s.result;
-  s.call.expected = 1;
-  s.core->send(s.request, s.call, s.server_id);
   // The message text is assembled only on failure paths inside wait(): no allocation per step.
   static const std::string what = "the step";
-  s.core->wait(s.call, what, s.core->options().request_timeout, s.env_id);
-  return s.result;
+  return round_trip(s, what);
 }
 
 void Env::close() {
