@@ -19,6 +19,7 @@ struct TrainProgress {
   int64_t epoch = 0;  // epochs completed
   int64_t step = 0;   // optimizer steps completed
   double beta = 1;
+  double beta_warmup_epochs = 0;  // beta ramps up linearly from 0 over these epochs
   uint64_t seed = 0;
   int64_t batch = 64;
   double lr = 1e-3;

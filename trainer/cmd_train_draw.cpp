@@ -17,6 +17,7 @@ int cmd_train_draw(int argc, char** argv) {
   args.required("data", "DIR", "dataset directory (from collect)")
       .required("out", "CKPT", "checkpoint file to write / resume")
       .flag("beta", "B", "weight of the KL term (the seed uses 1, 20, 50, 100)", "1")
+      .flag("beta-warmup", "E", "epochs over which the KL weight grows linearly from 0 to beta", "0")
       .flag("epochs", "E", "total epochs", "1")
       .flag("batch", "N", "frames per step", "64")
       .flag("lr", "LR", "Adam learning rate", "1e-3")
@@ -33,6 +34,7 @@ int cmd_train_draw(int argc, char** argv) {
   o.data_dir = args.str("data");
   o.out_path = args.str("out");
   o.beta = args.number("beta");
+  o.beta_warmup_epochs = args.number("beta-warmup");
   o.epochs = args.integer("epochs");
   o.batch = args.integer("batch");
   o.lr = args.number("lr");
@@ -49,6 +51,8 @@ int cmd_train_draw(int argc, char** argv) {
   if (o.batch <= 0) throw UsageError("--batch must be > 0, got " + args.str("batch"));
   if (!(o.lr > 0)) throw UsageError("--lr must be > 0, got " + args.str("lr"));
   if (!(o.beta >= 0)) throw UsageError("--beta must be >= 0, got " + args.str("beta"));
+  if (!(o.beta_warmup_epochs >= 0))
+    throw UsageError("--beta-warmup must be >= 0 epochs, got " + args.str("beta-warmup"));
   init_torch_runtime(int(args.integer("threads")));
   const TrainDrawResult r = train_draw(o);
   std::fprintf(stderr, "train-draw: %lld epochs done (%lld this run), %lld steps, last loss %.3f, %.0f frames/s\n",

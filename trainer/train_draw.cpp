@@ -56,11 +56,19 @@ bool same_shape(const ModelConfig& a, const ModelConfig& b) { return a.to_json()
 
 }  // namespace
 
+double warmed_up_beta(double beta, double warmup_steps, int64_t step) {
+  if (!(warmup_steps > 0)) return beta;
+  return beta * std::min(1.0, double(step + 1) / warmup_steps);
+}
+
 TrainDrawResult train_draw(const TrainDrawOptions& o) {
   if (o.epochs <= 0) throw std::invalid_argument("train-draw: --epochs must be > 0, got " + std::to_string(o.epochs));
   if (o.batch <= 0) throw std::invalid_argument("train-draw: --batch must be > 0, got " + std::to_string(o.batch));
   if (!(o.lr > 0)) throw std::invalid_argument("train-draw: --lr must be > 0, got " + std::to_string(o.lr));
   if (!(o.beta >= 0)) throw std::invalid_argument("train-draw: --beta must be >= 0, got " + std::to_string(o.beta));
+  if (!(o.beta_warmup_epochs >= 0))
+    throw std::invalid_argument("train-draw: --beta-warmup must be >= 0 epochs, got " +
+                                std::to_string(o.beta_warmup_epochs));
   if (o.out_path.empty()) throw std::invalid_argument("train-draw: --out is empty");
   const fs::path out_dir = fs::absolute(o.out_path).parent_path();
   if (!fs::is_directory(out_dir))
@@ -84,13 +92,15 @@ TrainDrawResult train_draw(const TrainDrawOptions& o) {
       throw std::runtime_error("train-draw: " + o.out_path + " holds a different model (" +
                                ck.model->config().to_json() + ", asked for " + config.to_json() +
                                "); pass another --out to start a new run");
-    if (ck.progress.beta != o.beta || ck.progress.data_checksum != checksum ||
+    if (ck.progress.beta != o.beta || ck.progress.beta_warmup_epochs != o.beta_warmup_epochs ||
+        ck.progress.data_checksum != checksum ||
         ck.progress.seed != o.seed || ck.progress.batch != o.batch || ck.progress.lr != o.lr)
       throw std::runtime_error(
           "train-draw: " + o.out_path + " was trained with beta " + std::to_string(ck.progress.beta) +
-          ", seed " + std::to_string(ck.progress.seed) + ", batch " + std::to_string(ck.progress.batch) +
+          " (warm-up " + std::to_string(ck.progress.beta_warmup_epochs) + " epochs), seed " + std::to_string(ck.progress.seed) + ", batch " + std::to_string(ck.progress.batch) +
           ", lr " + std::to_string(ck.progress.lr) + " on data " + ck.progress.data_checksum +
-          "; this run asks for beta " + std::to_string(o.beta) + ", seed " + std::to_string(o.seed) +
+          "; this run asks for beta " + std::to_string(o.beta) + " (warm-up " +
+          std::to_string(o.beta_warmup_epochs) + " epochs), seed " + std::to_string(o.seed) +
           ", batch " + std::to_string(o.batch) + ", lr " + std::to_string(o.lr) + " on data " +
           checksum + "; pass another --out to start a new run");
     model = ck.model;
@@ -100,6 +110,7 @@ TrainDrawResult train_draw(const TrainDrawOptions& o) {
     torch::manual_seed(o.seed);
     model = make_model(config);
     progress.beta = o.beta;
+    progress.beta_warmup_epochs = o.beta_warmup_epochs;
     progress.seed = o.seed;
     progress.batch = o.batch;
     progress.lr = o.lr;
@@ -156,7 +167,8 @@ TrainDrawResult train_draw(const TrainDrawOptions& o) {
       x.copy_(batch_u8.narrow(0, 0, count)).mul_(1.0f / 255.0f);
 
       const ModelOutput out = model->forward(x, noise);
-      const LossTerms terms = loss_terms(out, o.beta);
+      const double beta = warmed_up_beta(o.beta, o.beta_warmup_epochs * steps_per_epoch, progress.step);
+      const LossTerms terms = loss_terms(out, beta);
       optimizer.zero_grad();
       terms.loss.backward();
       model->finish_backward();
@@ -176,10 +188,10 @@ TrainDrawResult train_draw(const TrainDrawOptions& o) {
             double(epochs_to_run) * double(n) - double(frames_this_run);
         std::fprintf(stderr,
                      "\repoch %lld/%lld step %lld/%lld loss %.2f (recon %.2f kl %.2f) "
-                     "%.0f frames/s ETA %s   ",
+                     "beta %g %.0f frames/s ETA %s   ",
                      (long long)epoch, (long long)o.epochs, (long long)(s + 1),
                      (long long)steps_per_epoch, terms.loss.item<double>(),
-                     terms.recon.item<double>(), terms.kl.item<double>(), fps,
+                     terms.recon.item<double>(), terms.kl.item<double>(), beta, fps,
                      hms(frames_left / std::max(fps, 1e-9)).c_str());
       }
     }

@@ -17,6 +17,10 @@ struct TrainDrawOptions {
   std::string out_path;  // the checkpoint; <stem>.loss.csv and <stem>.loss.png go beside it
   ModelConfig model;     // channels/height/width are taken from the dataset
   double beta = 1;
+  // The KL weight grows linearly from 0 to beta over this many epochs (0: beta from the start).
+  // A large beta applied from the first step lets the posterior collapse onto the prior before
+  // the decoder has learned to use the latent; the warm-up gives it that time.
+  double beta_warmup_epochs = 0;
   int64_t epochs = 1;
   int64_t batch = 64;
   double lr = 1e-3;
@@ -33,6 +37,9 @@ struct TrainDrawResult {
 };
 
 TrainDrawResult train_draw(const TrainDrawOptions& options);
+
+// The KL weight of optimizer step `step` (0-based) under a linear warm-up of `warmup_steps`.
+double warmed_up_beta(double beta, double warmup_steps, int64_t step);
 
 // Where the loss curve of a checkpoint goes: "run/draw.pt" -> "run/draw.loss.csv" / ".png".
 std::string loss_csv_path(const std::string& checkpoint);

@@ -133,6 +133,7 @@ class Server::Impl : public fdds::DataReaderListener {
  private:
   struct Worker {
     TaskQueue<Task> queue;
+    std::mutex exec;  // held while a task runs: by the worker thread, or by the dispatcher inline
     std::thread thread;
     wire::Reply reply;  // reused for every reply this worker sends
     wire::Reply batch;  // step results of one request, sent as one sample
@@ -151,6 +152,8 @@ class Server::Impl : public fdds::DataReaderListener {
   void reset_env(EnvSession& s, const wire::EnvCommand* c);
 
   void run_worker(int index);
+  void run_task(Worker& w, Task& t, int index);
+  bool try_step_inline(int worker, Task& t);
   void do_step(Worker& w, Task& t);
   bool step_into(Worker& w, Task& t, wire::Observation& obs);
   wire::Observation& next_batch_slot(Worker& w, const Task& t);
@@ -521,6 +524,8 @@ void Server::Impl::dispatch_env_commands(const wire::Request& req, const SampleI
     t.batch_last = last_of_worker_[slot % worker_count_] == static_cast<int>(i);
     t.cmd = envs[i];
     t.request_id = rid;
+    if (kind == Task::Kind::kStep && envs.size() == 1 && try_step_inline(slot % worker_count_, t))
+      continue;
     workers_[slot % worker_count_]->queue.push(std::move(t));
   }
 }
@@ -554,24 +559,58 @@ void Server::Impl::run_worker(int index) {
   for (;;) {
     Task t = w.queue.pop();
     if (t.kind == Task::Kind::kStop) break;
-    try {
-      switch (t.kind) {
-        case Task::Kind::kStep: do_step(w, t); break;
-        case Task::Kind::kCreate: do_create(w, t); break;
-        case Task::Kind::kClose:
-        case Task::Kind::kReclaim: do_close(w, t); break;
-        default: break;
-      }
-    } catch (const std::exception& e) {
-      log_line(std::string("internal error in worker ") + std::to_string(index) + ": " + e.what());
-      if (t.kind != Task::Kind::kReclaim)
-        send_error(w.reply, t.client_id, t.seq, t.item, wire::REQUEST_STEP, t.env_id,
-                   wire::ERROR_INTERNAL, env_text(t.env_id) + ": " + e.what(), t.request_id);
-      if (t.kind == Task::Kind::kStep && t.batch_last) flush_batch(w, t);
+    {
+      std::lock_guard<std::mutex> running(w.exec);
+      run_task(w, t, index);
     }
+    w.queue.finish();
   }
   // Envs die on the thread that used them (a GL context is bound to it).
   for (size_t s = index; s < sessions_.size(); s += worker_count_) sessions_[s].reset();
+}
+
+void Server::Impl::run_task(Worker& w, Task& t, int index) {
+  try {
+    switch (t.kind) {
+      case Task::Kind::kStep: do_step(w, t); break;
+      case Task::Kind::kCreate: do_create(w, t); break;
+      case Task::Kind::kClose:
+      case Task::Kind::kReclaim: do_close(w, t); break;
+      default: break;
+    }
+  } catch (const std::exception& e) {
+    log_line(std::string("internal error in worker ") + std::to_string(index) + ": " + e.what());
+    if (t.kind != Task::Kind::kReclaim)
+      send_error(w.reply, t.client_id, t.seq, t.item, wire::REQUEST_STEP, t.env_id,
+                 wire::ERROR_INTERNAL, env_text(t.env_id) + ": " + e.what(), t.request_id);
+    if (t.kind == Task::Kind::kStep && t.batch_last) flush_batch(w, t);
+  }
+}
+
+// Steps of small software-rendered frames take a few microseconds, less than handing them to an
+// idle worker thread and waking it; such a step runs right here on the DDS receive thread when
+// its worker has nothing queued or running (so the env's commands stay in order). Larger frames,
+// GL envs (their context belongs to the worker thread) and busy workers go through the queue, so
+// no request holds up the receive thread for long.
+constexpr long kMaxInlinePixels = 320 * 180;
+
+bool Server::Impl::try_step_inline(int worker, Task& t) {
+  Worker& w = *workers_[worker];
+  if (!w.queue.try_claim_idle()) return false;
+  bool ran = false;
+  {
+    std::lock_guard<std::mutex> running(w.exec);
+    const EnvSession* s = lookup(t.env_id);
+    const bool small = s && s->renderer->backend() == render::Backend::kSoftware &&
+                       static_cast<long>(s->renderer->width()) * s->renderer->height() <= kMaxInlinePixels;
+    if (!s || small) {
+      run_task(w, t, worker);
+      ran = true;
+    }
+  }
+  if (!ran) w.queue.push(std::move(t));
+  w.queue.finish();  // the claim (after the push, so the worker never looks idle in between)
+  return true;
 }
 
 // A batch sample stays well below the shared-memory message limit (4 MiB), so it never fragments.

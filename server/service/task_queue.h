@@ -1,5 +1,6 @@
 // A blocking FIFO for one worker: a ring buffer that only grows (doubling), so steady-state
-// push/pop allocate nothing.
+// push/pop allocate nothing. It also counts unfinished items (pushed and not yet finish()ed), so
+// another thread can tell that the worker is idle and claim it to run one item itself.
 #pragma once
 
 #include <condition_variable>
@@ -20,8 +21,25 @@ class TaskQueue {
       if (size_ == ring_.size()) grow();
       ring_[(head_ + size_) % ring_.size()] = std::move(item);
       ++size_;
+      ++unfinished_;
     }
     cv_.notify_one();
+  }
+
+  // The consumer is done with an item it popped (or a claim ends).
+  void finish() {
+    std::lock_guard<std::mutex> lock(mutex_);
+    --unfinished_;
+  }
+
+  // True (and counted as one unfinished item, to be finish()ed) when nothing is queued or being
+  // worked on: everything pushed before has completed, so the claimer may run the next item
+  // itself without reordering.
+  bool try_claim_idle() {
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (unfinished_ != 0) return false;
+    unfinished_ = 1;
+    return true;
   }
 
   // Blocks until an item is available.
@@ -46,6 +64,7 @@ class TaskQueue {
   std::condition_variable cv_;
   std::vector<T> ring_;
   size_t head_ = 0, size_ = 0;
+  size_t unfinished_ = 0;
 };
 
 }  // namespace langground::service

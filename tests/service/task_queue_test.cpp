@@ -27,5 +27,25 @@ TEST(TaskQueue, PopWaitsForAProducer) {
   EXPECT_EQ(sum, 999L * 1000 / 2);
 }
 
+TEST(TaskQueue, IdleClaimOnlyWhenEverythingPushedHasFinished) {
+  TaskQueue<int> q(4);
+  EXPECT_TRUE(q.try_claim_idle());   // nothing pushed: idle
+  EXPECT_FALSE(q.try_claim_idle());  // the claim itself counts until finished
+  q.finish();
+  q.push(1);
+  EXPECT_FALSE(q.try_claim_idle());  // queued
+  EXPECT_EQ(q.pop(), 1);
+  EXPECT_FALSE(q.try_claim_idle());  // popped but still being worked on
+  q.finish();
+  EXPECT_TRUE(q.try_claim_idle());
+  q.push(2);  // pushed while claimed: waits for both
+  q.finish();
+  EXPECT_FALSE(q.try_claim_idle());
+  EXPECT_EQ(q.pop(), 2);
+  q.finish();
+  EXPECT_TRUE(q.try_claim_idle());
+  q.finish();
+}
+
 }  // namespace
 }  // namespace langground::service

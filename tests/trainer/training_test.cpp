@@ -135,6 +135,38 @@ TEST(Checkpoint, ResumedTrainingIsIdenticalToUninterrupted) {
   EXPECT_NE(msg.find("another --out"), std::string::npos) << msg;
 }
 
+TEST(TrainDraw, BetaWarmupRampsLinearlyThenHolds) {
+  EXPECT_DOUBLE_EQ(warmed_up_beta(20, 0, 0), 20);  // no warm-up
+  EXPECT_DOUBLE_EQ(warmed_up_beta(20, 4, 0), 5);
+  EXPECT_DOUBLE_EQ(warmed_up_beta(20, 4, 1), 10);
+  EXPECT_DOUBLE_EQ(warmed_up_beta(20, 4, 3), 20);
+  EXPECT_DOUBLE_EQ(warmed_up_beta(20, 4, 100), 20);
+}
+
+TEST(TrainDraw, WarmupIsRecordedAndAResumeWithAnotherIsRefused) {
+  TempDir tmp;
+  testing::write_synthetic_dataset(tmp.path + "/d", 10);
+  TrainDrawOptions o = tiny_options(tmp.path + "/d", tmp.path + "/w.pt");
+  o.beta = 8;
+  o.beta_warmup_epochs = 2;
+  o.epochs = 1;
+  train_draw(o);
+  EXPECT_DOUBLE_EQ(load_checkpoint(o.out_path).progress.beta_warmup_epochs, 2);
+  // During warm-up the KL term weighs less than beta: loss < recon + beta * kl.
+  const auto rows = read_loss_csv(loss_csv_path(o.out_path));
+  ASSERT_EQ(rows.size(), 1u);
+  EXPECT_LT(rows[0].loss, rows[0].recon + 8 * rows[0].kl);
+  TrainDrawOptions other = o;
+  other.epochs = 2;
+  other.beta_warmup_epochs = 0;
+  const std::string msg = error_of([&] { train_draw(other); });
+  EXPECT_NE(msg.find("warm-up"), std::string::npos) << msg;
+  TrainDrawOptions bad = o;
+  bad.out_path = tmp.path + "/bad.pt";
+  bad.beta_warmup_epochs = -1;
+  EXPECT_NE(error_of([&] { train_draw(bad); }).find("--beta-warmup"), std::string::npos);
+}
+
 TEST(Checkpoint, BadFilesGiveClearErrors) {
   TempDir tmp;
   EXPECT_NE(error_of([&] { load_checkpoint(tmp.path + "/missing.pt"); }).find("does not exist"),
