@@ -47,6 +47,13 @@ if(LANGGROUND_WITH_TRAINER AND EXISTS ${CMAKE_SOURCE_DIR}/trainer/CMakeLists.txt
   # At the top so that the imported Torch targets are visible to trainer/ and tests/ alike.
   find_package(Torch REQUIRED)
   find_package(BLAS REQUIRED)
+  # oneDNN (LibTorch's own dependency) runs the models' dense GEMMs; Debian: libdnnl-dev.
+  find_path(LANGGROUND_DNNL_INCLUDE_DIR oneapi/dnnl/dnnl.h)
+  find_library(LANGGROUND_DNNL_LIBRARY dnnl)
+  if(NOT LANGGROUND_DNNL_INCLUDE_DIR OR NOT LANGGROUND_DNNL_LIBRARY)
+    message(FATAL_ERROR "oneDNN not found (oneapi/dnnl/dnnl.h, libdnnl): install libdnnl-dev "
+                        "(deploy/install-deps.sh does), or configure with -DLANGGROUND_WITH_TRAINER=OFF")
+  endif()
   add_subdirectory(trainer)
 endif()
 if(LANGGROUND_WITH_TESTS)

@@ -19,3 +19,4 @@ set_target_properties(langground_client PROPERTIES POSITION_INDEPENDENT_CODE ON)
 # langground-ctl: server status and scenario administration from the command line.
 add_executable(langground-ctl tools/ctl_main.cpp)
 target_link_libraries(langground-ctl PRIVATE langground_client)
+target_include_directories(langground-ctl PRIVATE ${PROJECT_SOURCE_DIR})  # the shared flag parser

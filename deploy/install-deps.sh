@@ -15,7 +15,7 @@ PACKAGES=(
   # art
   freedoom
   # trainer: LibTorch; OpenBLAS-openmp, without which LibTorch falls back to reference BLAS (16-27x slower)
-  libtorch-dev libopenblas0-openmp libblas-dev
+  libtorch-dev libdnnl-dev libopenblas0-openmp libblas-dev
   # tests
   libgtest-dev
 )

@@ -22,6 +22,7 @@ target_link_libraries(langground_trainer_sdk PUBLIC langground_trainer_core lang
 add_library(langground_trainer_models STATIC
   filterbank.cpp
   step_linear.cpp
+  dense_gemm.cpp
   draw_model.cpp
   vae_model.cpp
   checkpoint.cpp
@@ -33,7 +34,8 @@ add_library(langground_trainer_models STATIC
 )
 target_link_libraries(langground_trainer_models
   PUBLIC langground_trainer_core ${TORCH_LIBRARIES} ${CMAKE_DL_LIBS}
-  PRIVATE nlohmann_json::nlohmann_json)
+  PRIVATE nlohmann_json::nlohmann_json ${LANGGROUND_DNNL_LIBRARY})
+target_include_directories(langground_trainer_models PRIVATE ${LANGGROUND_DNNL_INCLUDE_DIR})
 
 add_subdirectory(policy)
 

@@ -3,6 +3,8 @@
 #include <ATen/ATen.h>
 #include <torch/autograd.h>
 
+#include "trainer/dense_gemm.h"
+
 namespace langground::trainer {
 namespace {
 
@@ -19,7 +21,7 @@ struct StepLinearFn : torch::autograd::Function<StepLinearFn> {
     ctx->saved_data["step"] = step;
     ctx->saved_data["widths"] = widths;
     ctx->saved_data["layer"] = int64_t(reinterpret_cast<intptr_t>(layer));
-    return at::addmm(layer->bias, x, layer->weight.t());
+    return dense_linear(x, layer->weight, layer->bias);
   }
 
   static variable_list backward(AutogradContext* ctx, variable_list grads) {
@@ -29,7 +31,7 @@ struct StepLinearFn : torch::autograd::Function<StepLinearFn> {
     const at::Tensor g = grads[0];
     layer->grads_[step].copy_(g);
     layer->recorded_[size_t(step)] = true;
-    const at::Tensor gx = at::mm(g, layer->weight);
+    const at::Tensor gx = dense_mm(g, layer->weight);
     variable_list out;
     int64_t offset = 0;
     for (int64_t w : widths) {
@@ -57,8 +59,8 @@ void StepLinear::begin(int64_t steps, int64_t batch, const at::TensorOptions& op
 }
 
 at::Tensor StepLinear::forward(const std::vector<at::Tensor>& pieces, int64_t step) {
-  if (!at::GradMode::is_enabled() || !weight.requires_grad())
-    return at::addmm(bias, at::cat(pieces, 1), weight.t());
+  if (!at::GradMode::is_enabled()) return dense_linear(at::cat(pieces, 1), weight, bias);
+  if (!weight.requires_grad()) return at::addmm(bias, at::cat(pieces, 1), weight.t());  // autograd to the inputs
   TORCH_CHECK(inputs_.defined() && step < inputs_.size(0) && pieces.at(0).size(0) == inputs_.size(1),
               "StepLinear: begin() was not called for this pass");
   return StepLinearFn::apply(at::TensorList(pieces), this, step);
@@ -76,8 +78,8 @@ void StepLinear::finish_backward() {
     const at::Tensor g = grads_.narrow(0, 0, n).reshape({-1, out_});
     at::NoGradGuard no_grad;
     // The bias may already hold an autograd contribution (DRAW's first read uses it directly).
-    if (weight.grad().defined()) weight.mutable_grad().addmm_(g.t(), x);
-    else weight.mutable_grad() = at::mm(g.t(), x);
+    if (weight.grad().defined()) dense_mm_accumulate(weight.mutable_grad(), g.t(), x);
+    else weight.mutable_grad() = dense_mm(g.t(), x);
     if (bias.grad().defined()) bias.mutable_grad().add_(g.sum(0));
     else bias.mutable_grad() = g.sum(0);
   }

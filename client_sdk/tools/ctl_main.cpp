@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "langground/langground.h"
+#include "server/service/parse_integer.h"
 
 namespace {
 
@@ -47,17 +48,11 @@ struct Args {
 };
 
 long parse_long(const std::string& flag, const std::string& text, long lo, long hi) {
-  size_t used = 0;
-  long v = 0;
   try {
-    v = std::stol(text, &used);
-  } catch (const std::exception&) {
-    used = 0;
+    return langground::service::parse_integer_flag(flag, text, lo, hi);
+  } catch (const std::invalid_argument& e) {
+    throw UsageError(e.what());
   }
-  if (used == 0 || used != text.size() || v < lo || v > hi)
-    throw UsageError(flag + ": '" + text + "' is not an integer in [" + std::to_string(lo) + ", " +
-                     std::to_string(hi) + "]");
-  return v;
 }
 
 Args parse_args(int argc, char** argv) {

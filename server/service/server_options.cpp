@@ -2,27 +2,10 @@
 
 #include <stdexcept>
 
+#include "server/service/parse_integer.h"
+
 namespace langground::service {
 
-namespace {
-
-long parse_number(const std::string& flag, const std::string& text, long lo, long hi) {
-  size_t used = 0;
-  long v = 0;
-  try {
-    v = std::stol(text, &used);
-  } catch (const std::exception&) {
-    used = 0;
-  }
-  if (used == 0 || used != text.size())
-    throw std::invalid_argument(flag + ": '" + text + "' is not an integer");
-  if (v < lo || v > hi)
-    throw std::invalid_argument(flag + ": " + text + " is outside [" + std::to_string(lo) + ", " +
-                                std::to_string(hi) + "]");
-  return v;
-}
-
-}  // namespace
 
 std::string server_usage() {
   return "usage: langground-server [options]\n"
@@ -56,23 +39,23 @@ ServerOptions parse_server_args(const std::vector<std::string>& args, bool* help
     if (a == "--help" || a == "-h") {
       if (help) *help = true;
     } else if (a == "--domain") {
-      o.transport.domain = static_cast<int>(parse_number(a, value(), 0, 232));
+      o.transport.domain = static_cast<int>(parse_integer_flag(a, value(), 0, 232));
     } else if (a == "--profile") {
       o.transport.profile_file = value();
     } else if (a == "--profile-name") {
       o.transport.profile_name = value();
     } else if (a == "--workers") {
-      o.workers = static_cast<int>(parse_number(a, value(), 1, 1024));
+      o.workers = static_cast<int>(parse_integer_flag(a, value(), 1, 1024));
     } else if (a == "--max-envs") {
-      o.max_envs = static_cast<int>(parse_number(a, value(), 1, 1 << 20));
+      o.max_envs = static_cast<int>(parse_integer_flag(a, value(), 1, 1 << 20));
     } else if (a == "--lease-ms") {
-      o.lease_ms = static_cast<int>(parse_number(a, value(), 100, 3600 * 1000));
+      o.lease_ms = static_cast<int>(parse_integer_flag(a, value(), 100, 3600 * 1000));
     } else if (a == "--status-ms") {
-      o.status_ms = static_cast<int>(parse_number(a, value(), 10, 60 * 1000));
+      o.status_ms = static_cast<int>(parse_integer_flag(a, value(), 10, 60 * 1000));
     } else if (a == "--max-pixels") {
-      o.max_pixels = parse_number(a, value(), 64, 4096L * 4096L);
+      o.max_pixels = parse_integer_flag(a, value(), 64, 4096L * 4096L);
     } else if (a == "--shm-mb") {
-      o.transport.shm_segment_bytes = static_cast<size_t>(parse_number(a, value(), 1, 1024)) << 20;
+      o.transport.shm_segment_bytes = static_cast<size_t>(parse_integer_flag(a, value(), 1, 1024)) << 20;
     } else if (a == "--name") {
       o.name = value();
     } else if (a == "--wad") {

@@ -11,9 +11,11 @@ gtest_discover_tests(trainer_core_tests DISCOVERY_TIMEOUT 30)
 add_executable(trainer_model_tests
   filterbank_test.cpp
   draw_model_test.cpp
+  dense_gemm_test.cpp
   training_test.cpp
 )
 target_link_libraries(trainer_model_tests PRIVATE langground_trainer_models GTest::gtest_main)
+target_include_directories(trainer_model_tests PRIVATE ${LANGGROUND_DNNL_INCLUDE_DIR})
 target_compile_definitions(trainer_model_tests PRIVATE
   LANGGROUND_TRAIN_BIN="$<TARGET_FILE:langground-train>")
 add_dependencies(trainer_model_tests langground-train)

@@ -1,0 +1,25 @@
+// Dense float GEMMs of the models' big layers (DRAW's LSTMs and heads), run by oneDNN.
+//
+// LibTorch sends matrix products to the system BLAS. Where that BLAS is pinned to older kernels
+// (OPENBLAS_CORETYPE=Haswell on an AVX-512 CPU, a setting this project leaves alone), oneDNN,
+// which LibTorch already loads for its convolutions, picks the CPU's widest kernels itself: on
+// this project's 2-core AVX-512 machine it runs DRAW's layer shapes 1.3-1.9x faster per thread.
+// It uses the calling thread's OpenMP thread count (torch::set_num_threads).
+//
+// Only float CPU tensors with a unit stride on one axis take this path; anything else (double
+// for gradient checks, odd strides) goes to the equivalent ATen op, so results never depend on
+// the input layout beyond rounding.
+#pragma once
+
+#include <ATen/core/Tensor.h>
+
+namespace langground::trainer {
+
+// a [m, k] @ b [k, n] -> a new [m, n] tensor.
+at::Tensor dense_mm(const at::Tensor& a, const at::Tensor& b);
+// out [m, n] += a [m, k] @ b [k, n]; out must be contiguous.
+void dense_mm_accumulate(at::Tensor& out, const at::Tensor& a, const at::Tensor& b);
+// x [b, in] @ weight [out, in]^T + bias [out] -> [b, out] (a linear layer).
+at::Tensor dense_linear(const at::Tensor& x, const at::Tensor& weight, const at::Tensor& bias);
+
+}  // namespace langground::trainer
