@@ -13,6 +13,7 @@
 #include "trainer/policy/policy_runs.h"
 #include "trainer/policy/report.h"
 #include "trainer/sdk_frame_source.h"
+#include "trainer/figures.h"
 #include "trainer/train_draw.h"
 
 namespace langground::trainer {
@@ -33,7 +34,7 @@ struct Preset {
 // (posterior collapse), which leaves the policy nothing to see; the paper's beta = 20 needs the
 // paper's training length.
 const Preset kPresets[] = {
-    {"quick", 150, 8, 1, 150000, 500, "about 15 minutes"},
+    {"quick", 300, 12, 1, 150000, 500, "about 15 minutes"},
     {"paper", 1000, 1000, 20, 10000000, 1000, "days: 1000 beta-DRAW epochs on ~20k frames (~1.5 h per 100 "
                                               "epochs) and 10M A3C steps (hours at the measured steps/s)"},
 };
@@ -102,6 +103,13 @@ int cmd_run(int argc, char** argv) {
   td.seed = seed;
   TrainDrawResult dr = train_draw(td);
   std::printf("      loss %.1f per frame, %.0f frames/s (%.0f s)\n", dr.last_loss, dr.frames_per_s, seconds_since(t0));
+  FiguresOptions fo;
+  fo.checkpoint = td.out_path;
+  fo.data_dir = data;
+  fo.out_dir = out + "/figures";
+  fo.max_grids = 10;
+  make_figures(fo);
+  std::printf("      figures (reconstructions, per-step canvases, latent traversals) in %s\n", fo.out_dir.c_str());
   // 3. The policy.
   std::printf("[3/4] training the A3C policy on the beta-DRAW latent (%s, %lld env steps)\n", difficulty.c_str(),
               static_cast<long long>(policy_steps));
