@@ -14,6 +14,7 @@
 #include "trainer/policy/report.h"
 #include "trainer/sdk_frame_source.h"
 #include "trainer/figures.h"
+#include "trainer/torch_runtime.h"
 #include "trainer/train_draw.h"
 
 namespace langground::trainer {
@@ -69,6 +70,7 @@ int cmd_run(int argc, char** argv) {
   const std::string difficulty = args.str("difficulty");
   const int64_t policy_steps = args.integer("policy-steps") > 0 ? args.integer("policy-steps") : preset.policy_steps;
   ::mkdir(out.c_str(), 0755);
+  init_torch_runtime(0);  // all cores and flushed denormals before beta-DRAW's first step
   const auto t0 = std::chrono::steady_clock::now();
   std::printf("run --preset %s (expected cost on 2 cores: %s) -> %s\n", preset.name, preset.cost, out.c_str());
   auto client = connect(connection_options(args));
