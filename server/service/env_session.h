@@ -1,5 +1,7 @@
-// One env hosted by the server: the simulator, its renderer and who owns it. Touched only by the
-// worker thread its slot maps to, so it needs no locking (and an EGL context stays on one thread).
+// One env hosted by the server: the simulator, its renderer and who owns it. Touched by one thread
+// at a time: the worker its slot maps to, or (software-rendered single-env steps) the DDS receive
+// thread while it holds that worker's exec lock with nothing queued; an EGL env only ever by its
+// worker, since its context stays on one thread.
 #pragma once
 
 #include <cstdint>
