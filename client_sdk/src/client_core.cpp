@@ -1,9 +1,6 @@
 #include "client_sdk/src/client_core.h"
 
-#include <unistd.h>
-
 #include <algorithm>
-#include <random>
 
 #include <fastdds/dds/domain/DomainParticipant.hpp>
 #include <fastdds/dds/publisher/DataWriter.hpp>
@@ -16,6 +13,7 @@
 
 #include "server/service/dds_participant.h"
 #include "server/service/id_filter.h"
+#include "server/service/identity.h"
 #include "server/service/wire_types.h"
 
 namespace langground::detail {
@@ -24,19 +22,6 @@ namespace fdds = eprosima::fastdds::dds;
 static_assert(kProtocolVersion == wire::PROTOCOL_VERSION, "SDK and IDL protocol versions differ");
 
 namespace {
-
-uint64_t random_id() {
-  std::random_device rd;
-  uint64_t v = 0;
-  while (v == 0) v = ((static_cast<uint64_t>(rd()) << 32) ^ rd()) & ((1ull << 62) - 1);
-  return v;
-}
-
-std::string default_client_name() {
-  char host[256] = {0};
-  gethostname(host, sizeof host - 1);
-  return std::string("client@") + host + ":" + std::to_string(getpid());
-}
 
 ServerInfo to_info(const wire::ServerStatus& s) {
   ServerInfo i;
@@ -109,8 +94,8 @@ void take_observation(wire::Observation& o, StepResult& out) {
   g.instruction_index = t.instruction_index();
 }
 
-ClientCore::ClientCore(const ClientOptions& options) : options_(options), id_(random_id()) {
-  if (options_.name.empty()) options_.name = default_client_name();
+ClientCore::ClientCore(const ClientOptions& options) : options_(options), id_(service::random_peer_id()) {
+  if (options_.name.empty()) options_.name = service::default_peer_name("client");
   if (options_.embedded_server) {
     EmbeddedServerOptions eo;
     eo.domain = options_.domain;

@@ -1,11 +1,9 @@
 #include "server/service/server.h"
 
-#include <unistd.h>
 
 #include <atomic>
 #include <cmath>
 #include <condition_variable>
-#include <random>
 #include <stdexcept>
 #include <thread>
 #include <vector>
@@ -28,6 +26,7 @@
 #include "server/service/dds_participant.h"
 #include "server/service/env_session.h"
 #include "server/service/id_filter.h"
+#include "server/service/identity.h"
 #include "server/service/log.h"
 #include "server/service/scenario_art.h"
 #include "server/service/scenario_commands.h"
@@ -65,20 +64,6 @@ struct Task {
   SampleIdentity request_id;
   std::unique_ptr<CreateJob> create;
 };
-
-// Ids are kept below 2^62 so they survive any signed 64-bit handling (e.g. filter parameters).
-uint64_t random_id() {
-  std::random_device rd;
-  uint64_t v = 0;
-  while (v == 0) v = ((static_cast<uint64_t>(rd()) << 32) ^ rd()) & ((1ull << 62) - 1);
-  return v;
-}
-
-std::string default_name() {
-  char host[256] = {0};
-  gethostname(host, sizeof host - 1);
-  return std::string("langground@") + host + ":" + std::to_string(getpid());
-}
 
 void clear_observation(wire::Observation& obs) {
   obs.width(0);
@@ -119,7 +104,7 @@ class Server::Impl : public fdds::DataReaderListener {
   void on_data_available(fdds::DataReader* reader) override;
 
   ServerOptions opt_;
-  uint64_t id_ = random_id();
+  uint64_t id_ = random_peer_id();
   std::string name_;
   int worker_count_ = 1;
   std::unique_ptr<sim::ScenarioStore> store_;
@@ -201,7 +186,7 @@ class Server::Impl : public fdds::DataReaderListener {
 };
 
 Server::Impl::Impl(const ServerOptions& o) : opt_(o), slots_(o.max_envs) {
-  name_ = o.name.empty() ? default_name() : o.name;
+  name_ = o.name.empty() ? default_peer_name("langground") : o.name;
   worker_count_ = o.workers > 0 ? o.workers : std::max(1u, std::thread::hardware_concurrency());
   store_ = std::make_unique<sim::ScenarioStore>(o.scenario_dir);
   for (const std::string& e : store_->load_errors()) log_line("scenario not loaded: " + e);
