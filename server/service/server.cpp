@@ -1,6 +1,5 @@
 #include "server/service/server.h"
 
-
 #include <atomic>
 #include <cmath>
 #include <condition_variable>
