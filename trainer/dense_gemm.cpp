@@ -71,8 +71,7 @@ void dense_mm_accumulate(at::Tensor& out, const at::Tensor& a, const at::Tensor&
   run(oa, ob, a.size(0), b.size(1), a.size(1), 1.0f, out);
 }
 
-at::Tensor dense_linear(const at::Tensor& x, const at::Tensor& weight, const at::Tensor& bias) {
-  const at::Tensor wt = weight.t();
+at::Tensor dense_linear(const at::Tensor& x, const at::Tensor& wt, const at::Tensor& bias) {
   check_shapes("dense_linear", x, wt);
   Operand ox, ow;
   if (!usable(x, wt, ox, ow) || bias.scalar_type() != at::kFloat) return at::addmm(bias, x, wt);

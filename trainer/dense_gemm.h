@@ -19,7 +19,9 @@ namespace langground::trainer {
 at::Tensor dense_mm(const at::Tensor& a, const at::Tensor& b);
 // out [m, n] += a [m, k] @ b [k, n]; out must be contiguous.
 void dense_mm_accumulate(at::Tensor& out, const at::Tensor& a, const at::Tensor& b);
-// x [b, in] @ weight [out, in]^T + bias [out] -> [b, out] (a linear layer).
-at::Tensor dense_linear(const at::Tensor& x, const at::Tensor& weight, const at::Tensor& bias);
+// x [b, in] @ w [in, out] + bias [out] -> [b, out]: a linear layer whose weight is given as its
+// transpose. oneDNN runs the batch-64 layer shapes ~1.45x faster with this operand stored [in, out]
+// (M64 N2048 K2374: 385 vs 265 GFLOP/s on 2 threads), so callers keep such a copy (StepLinear).
+at::Tensor dense_linear(const at::Tensor& x, const at::Tensor& w, const at::Tensor& bias);
 
 }  // namespace langground::trainer

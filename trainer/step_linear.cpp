@@ -21,7 +21,7 @@ struct StepLinearFn : torch::autograd::Function<StepLinearFn> {
     ctx->saved_data["step"] = step;
     ctx->saved_data["widths"] = widths;
     ctx->saved_data["layer"] = int64_t(reinterpret_cast<intptr_t>(layer));
-    return dense_linear(x, layer->weight, layer->bias);
+    return layer->linear(x);
   }
 
   static variable_list backward(AutogradContext* ctx, variable_list grads) {
@@ -51,6 +51,26 @@ StepLinear::StepLinear(int64_t in, int64_t out, double bound) : in_(in), out_(ou
   bias = register_parameter("bias", at::empty({out}).uniform_(-bound, bound));
 }
 
+at::Tensor StepLinear::linear(const at::Tensor& x) {
+  return dense_linear(x, x.size(0) <= 2 ? weight.t() : weight_in_out(), bias);
+}
+
+at::Tensor StepLinear::weight_in_out() {
+  std::lock_guard<std::mutex> lock(weight_t_mu_);
+  const uint32_t version = weight._version();
+  if (!weight_t_.defined() || weight_t_source_ != weight.data_ptr() || weight_t_version_ != version ||
+      weight_t_.scalar_type() != weight.scalar_type()) {
+    // A plain tensor even when first asked for inside InferenceMode, so later grad-mode passes
+    // may use it too.
+    c10::InferenceMode normal_tensors(false);
+    at::NoGradGuard no_grad;
+    weight_t_ = weight.detach().t().contiguous();
+    weight_t_source_ = weight.data_ptr();
+    weight_t_version_ = version;
+  }
+  return weight_t_;
+}
+
 void StepLinear::begin(int64_t steps, int64_t batch, const at::TensorOptions& options) {
   if (!at::GradMode::is_enabled()) return;
   inputs_ = at::empty({steps, batch, in_}, options);
@@ -59,7 +79,7 @@ void StepLinear::begin(int64_t steps, int64_t batch, const at::TensorOptions& op
 }
 
 at::Tensor StepLinear::forward(const std::vector<at::Tensor>& pieces, int64_t step) {
-  if (!at::GradMode::is_enabled()) return dense_linear(at::cat(pieces, 1), weight, bias);
+  if (!at::GradMode::is_enabled()) return linear(at::cat(pieces, 1));
   if (!weight.requires_grad()) return at::addmm(bias, at::cat(pieces, 1), weight.t());  // autograd to the inputs
   TORCH_CHECK(inputs_.defined() && step < inputs_.size(0) && pieces.at(0).size(0) == inputs_.size(1),
               "StepLinear: begin() was not called for this pass");

@@ -14,6 +14,7 @@
 #pragma once
 
 #include <cstdint>
+#include <mutex>
 #include <vector>
 
 #include <torch/nn/module.h>
@@ -27,6 +28,13 @@ class StepLinear : public torch::nn::Module {
   // pieces are concatenated along dim 1 (their widths must sum to `in`).
   at::Tensor forward(const std::vector<at::Tensor>& pieces, int64_t step);
   void finish_backward();
+  // x [b, in] -> x W^T + bias with the weight in the layout oneDNN runs fastest for this b:
+  // a cached [in, out] copy from 4 rows up (2.6x faster at 8 rows, 1.45x at 64), the [out, in]
+  // parameter itself for 1-2 rows (1.6x faster there). Measured on the encoder LSTM's shape.
+  at::Tensor linear(const at::Tensor& x);
+  // weight^T as a contiguous [in, out] copy. Rebuilt when the weight changes: its version counter
+  // moves on every in-place update (an optimizer step, a checkpoint load). Thread-safe.
+  at::Tensor weight_in_out();
 
   at::Tensor weight, bias;  // [out, in], [out]
 
@@ -35,6 +43,12 @@ class StepLinear : public torch::nn::Module {
   at::Tensor grads_;    // [steps, batch, out]
   std::vector<bool> recorded_;
   int64_t in_, out_;
+
+ private:
+  std::mutex weight_t_mu_;
+  at::Tensor weight_t_;
+  const void* weight_t_source_ = nullptr;
+  uint32_t weight_t_version_ = 0;
 };
 
 }  // namespace langground::trainer

@@ -12,6 +12,7 @@ add_executable(trainer_model_tests
   filterbank_test.cpp
   draw_model_test.cpp
   dense_gemm_test.cpp
+  step_linear_test.cpp
   training_test.cpp
 )
 target_link_libraries(trainer_model_tests PRIVATE langground_trainer_models GTest::gtest_main)

@@ -19,7 +19,9 @@ TEST(DenseGemm, MatchesAtenForEveryLayout) {
     for (auto [k, n] : {std::pair<int64_t, int64_t>{7, 3}, {75, 48}, {562, 200}}) {
       const at::Tensor x = randn({m, k}, 1), w = randn({n, k}, 2), bias = randn({n}, 3);
       SCOPED_TRACE("m " + std::to_string(m) + " k " + std::to_string(k) + " n " + std::to_string(n));
-      EXPECT_LT(max_diff(dense_linear(x, w, bias), at::addmm(bias, x, w.t())), 1e-4);
+      // The weight as a transposed view and as the [in, out] copy StepLinear keeps.
+      EXPECT_LT(max_diff(dense_linear(x, w.t(), bias), at::addmm(bias, x, w.t())), 1e-4);
+      EXPECT_LT(max_diff(dense_linear(x, w.t().contiguous(), bias), at::addmm(bias, x, w.t())), 1e-4);
       EXPECT_LT(max_diff(dense_mm(x, w.t()), at::mm(x, w.t())), 1e-4);
       const at::Tensor g = randn({m, n}, 4);
       EXPECT_LT(max_diff(dense_mm(g, w), at::mm(g, w)), 1e-4);
@@ -30,8 +32,8 @@ TEST(DenseGemm, MatchesAtenForEveryLayout) {
       EXPECT_LT(max_diff(acc, want), 1e-4);
       // A one-row slice of a batch is the same row of the batch's product.
       if (m > 1) {
-        EXPECT_LT(max_diff(dense_linear(x.narrow(0, m - 1, 1), w, bias),
-                           dense_linear(x, w, bias).narrow(0, m - 1, 1)), 1e-4);
+        EXPECT_LT(max_diff(dense_linear(x.narrow(0, m - 1, 1), w.t(), bias),
+                           dense_linear(x, w.t(), bias).narrow(0, m - 1, 1)), 1e-4);
       }
     }
   }
@@ -43,7 +45,7 @@ TEST(DenseGemm, LeavesItsInputsAlone) {
   const at::Tensor x = randn({1, 9}, 1), w = randn({4, 9}, 2), bias = randn({4}, 3);
   const at::Tensor x0 = x.clone(), w0 = w.clone(), b0 = bias.clone();
   c10::InferenceMode guard;
-  for (int i = 0; i < 2; ++i) EXPECT_LT(max_diff(dense_linear(x, w, bias), at::addmm(b0, x0, w0.t())), 1e-5);
+  for (int i = 0; i < 2; ++i) EXPECT_LT(max_diff(dense_linear(x, w.t(), bias), at::addmm(b0, x0, w0.t())), 1e-5);
   EXPECT_TRUE(at::equal(x, x0));
   EXPECT_TRUE(at::equal(w, w0));
   EXPECT_TRUE(at::equal(bias, b0));
@@ -52,7 +54,7 @@ TEST(DenseGemm, LeavesItsInputsAlone) {
 TEST(DenseGemm, OtherTypesAndStridesFallBackToAten) {
   const at::Tensor xd = randn({4, 6}, 1).to(at::kDouble), wd = randn({3, 6}, 2).to(at::kDouble);
   const at::Tensor bd = randn({3}, 3).to(at::kDouble);
-  EXPECT_TRUE(at::allclose(dense_linear(xd, wd, bd), at::addmm(bd, xd, wd.t())));
+  EXPECT_TRUE(at::allclose(dense_linear(xd, wd.t(), bd), at::addmm(bd, xd, wd.t())));
   const at::Tensor strided = randn({4, 12}, 4).slice(1, 0, 12, 2);  // no unit stride on either axis
   const at::Tensor w = randn({5, 6}, 5);
   EXPECT_LT(max_diff(dense_mm(strided, w.t()), at::mm(strided, w.t())), 1e-5);
