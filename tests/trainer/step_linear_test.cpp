@@ -7,15 +7,13 @@
 #include <torch/optim/adam.h>
 #include <torch/serialize.h>
 
+#include "tests/trainer/tensor_helpers.h"
+
 namespace langground::trainer {
 namespace {
 
-at::Tensor randn(std::initializer_list<int64_t> shape, uint64_t seed) {
-  at::Generator g = at::make_generator<at::CPUGeneratorImpl>(seed);
-  return at::randn(shape, g, at::kFloat);
-}
-
-double max_diff(const at::Tensor& a, const at::Tensor& b) { return (a - b).abs().max().item<double>(); }
+using test::max_abs_diff;
+using test::seeded_randn;
 
 // What the layer must compute, straight from its current parameters.
 at::Tensor reference(const StepLinear& l, const at::Tensor& x) { return at::addmm(l.bias, x, l.weight.t()); }
@@ -25,8 +23,8 @@ TEST(StepLinear, EveryBatchSizeMatchesTheLinearMap) {
   StepLinear l(37, 21, 0.3);
   at::NoGradGuard no_grad;
   for (int64_t b : {1, 2, 3, 4, 16, 64}) {
-    const at::Tensor x = randn({b, 37}, uint64_t(b));
-    EXPECT_LT(max_diff(l.linear(x), reference(l, x)), 1e-5) << "batch " << b;
+    const at::Tensor x = seeded_randn({b, 37}, uint64_t(b));
+    EXPECT_LT(max_abs_diff(l.linear(x), reference(l, x)), 1e-5) << "batch " << b;
   }
 }
 
@@ -35,10 +33,10 @@ TEST(StepLinear, EveryBatchSizeMatchesTheLinearMap) {
 TEST(StepLinear, CachedTransposeFollowsEveryWeightUpdate) {
   auto layer = std::make_shared<StepLinear>(12, 9, 0.3);
   StepLinear& l = *layer;
-  const at::Tensor x = randn({8, 12}, 1);
+  const at::Tensor x = seeded_randn({8, 12}, 1);
   auto check = [&](const char* after) {
     at::NoGradGuard no_grad;
-    EXPECT_LT(max_diff(l.linear(x), reference(l, x)), 1e-5) << "after " << after;
+    EXPECT_LT(max_abs_diff(l.linear(x), reference(l, x)), 1e-5) << "after " << after;
   };
   check("construction");
 
