@@ -1,6 +1,9 @@
 #include <gtest/gtest.h>
 
+#include <atomic>
+#include <chrono>
 #include <cstdlib>
+#include <thread>
 #include <torch/torch.h>
 
 #include "scripted_env.h"
@@ -92,6 +95,35 @@ TEST(A3C, ResumedRunEqualsAnUninterruptedOne) {
   for (size_t i = 0; i < pa.size(); ++i) EXPECT_TRUE(torch::equal(pa[i], pb[i])) << "parameter " << i;
   EXPECT_EQ(a.counters.env_steps, b.counters.env_steps);
   std::system(("rm -rf " + a_dir + " " + b_dir).c_str());
+}
+
+// An interrupt stops every worker after its current update; the checkpoint then holds exactly the
+// updates that were applied, and rerunning finishes the run.
+TEST(A3C, InterruptStopsEarlyWithACheckpointThatResumes) {
+  const std::string dir = temp_dir();
+  std::atomic<bool> interrupt{false};
+  A3CConfig cfg = small_config(100000, dir);
+  cfg.interrupt = &interrupt;
+  std::thread pull([&] {
+    std::this_thread::sleep_for(std::chrono::milliseconds(300));
+    interrupt = true;
+  });
+  A3CTrainer first(cfg, fresh_bundle(4), nullptr);
+  const TrainCounters c = first.train(scripted_envs());
+  pull.join();
+  EXPECT_TRUE(first.interrupted());
+  EXPECT_GT(c.updates, 0);
+  EXPECT_LT(c.env_steps, cfg.total_steps);
+  EXPECT_EQ(c.env_steps, c.updates * cfg.rollout * cfg.envs_per_worker);
+  const PolicyBundle saved = load_policy_checkpoint(dir + "/policy.pt");
+  EXPECT_EQ(saved.counters.updates, c.updates);
+  EXPECT_EQ(saved.counters.env_steps, c.env_steps);
+
+  A3CConfig rest = small_config(static_cast<int>(c.updates) + 3, dir);
+  A3CTrainer second(rest, fresh_bundle(5), nullptr);
+  EXPECT_EQ(second.train(scripted_envs()).updates, c.updates + 3);
+  EXPECT_FALSE(second.interrupted());
+  std::system(("rm -rf " + dir).c_str());
 }
 
 TEST(A3C, BadCheckpointsAndConfigsGiveClearErrors) {

@@ -159,6 +159,7 @@ struct A3CTrainer::Impl {
   std::mutex mu;  // shared gradients, the optimizer step, counters, the log
   std::atomic<int64_t> env_steps{0};
   std::atomic<bool> stop{false};
+  bool interrupted = false;
   std::vector<int64_t> worker_updates;
   std::deque<EpisodeRecord> recent;  // last kRecent finished episodes
   static constexpr size_t kRecent = 200;
@@ -209,6 +210,7 @@ A3CTrainer::A3CTrainer(const A3CConfig& config, PolicyBundle bundle, std::shared
 
 A3CTrainer::~A3CTrainer() = default;
 const PolicyBundle& A3CTrainer::bundle() const { return impl_->bundle; }
+bool A3CTrainer::interrupted() const { return impl_->interrupted; }
 
 void A3CTrainer::Impl::run_worker(int w, EnvBatch& envs) {
   at::globalContext().setFlushDenormal(true);
@@ -343,6 +345,8 @@ void A3CTrainer::Impl::run_worker(int w, EnvBatch& envs) {
 TrainCounters A3CTrainer::train(const EnvBatchFactory& make_envs) {
   Impl& m = *impl_;
   const A3CConfig& cfg = m.cfg;
+  m.stop = false;
+  m.interrupted = false;
   m.worker_updates.assign(cfg.workers, 0);
   m.make_optimizer();
   if (!cfg.out_dir.empty()) {
@@ -431,6 +435,11 @@ TrainCounters A3CTrainer::train(const EnvBatchFactory& make_envs) {
     auto next = std::chrono::steady_clock::now() + std::chrono::duration<double>(cfg.log_every_s);
     while (!workers_done.load()) {
       std::this_thread::sleep_for(std::chrono::milliseconds(50));
+      if (cfg.interrupt && cfg.interrupt->load() && !m.stop.load()) {
+        std::lock_guard<std::mutex> lock(m.mu);
+        m.interrupted = m.env_steps.load() < cfg.total_steps;
+        m.stop = true;
+      }
       if (std::chrono::steady_clock::now() >= next) {
         report(false);
         next += std::chrono::duration<double>(cfg.log_every_s);

@@ -3,6 +3,7 @@
 // model under a lock (lock-free Adam steps corrupt its moments: see the trainer notes).
 #pragma once
 
+#include <atomic>
 #include <cstdint>
 #include <functional>
 #include <memory>
@@ -39,6 +40,10 @@ struct A3CConfig {
   double log_every_s = 5.0;
   std::string out_dir;  // checkpoint (policy.pt), train_log.csv, config.json; empty: no files
   bool quiet = false;
+  // When it turns true (train-policy's SIGINT / SIGTERM handler), every worker stops after its
+  // current update and the run checkpoints, so no finished update is lost. Rerunning resumes from
+  // there; the resume is exact only from a segment boundary (envs restart at a reseed).
+  const std::atomic<bool>* interrupt = nullptr;
   void validate() const;  // throws std::invalid_argument naming the field and value
 };
 
@@ -70,8 +75,11 @@ class A3CTrainer {
   // `encoder` is required for draw / vae policies and ignored for conv.
   A3CTrainer(const A3CConfig& config, PolicyBundle bundle, std::shared_ptr<const Encoder> encoder);
   ~A3CTrainer();
-  // Trains until config.total_steps env steps; resumes from out_dir/policy.pt when it exists.
+  // Trains until config.total_steps env steps (or config.interrupt); resumes from out_dir/policy.pt
+  // when it exists.
   TrainCounters train(const EnvBatchFactory& make_envs);
+  // Whether the last train() stopped on config.interrupt before reaching total_steps.
+  bool interrupted() const;
   const PolicyBundle& bundle() const;
 
  private:

@@ -1,5 +1,6 @@
 #include "trainer/cli_args.h"
 #include "trainer/commands.h"
+#include "trainer/interrupt.h"
 #include "trainer/policy/policy_runs.h"
 
 namespace langground::trainer {
@@ -8,7 +9,8 @@ int cmd_train_policy(int argc, char** argv) {
   ArgParser args("train-policy",
                  "A3C + GAE on the grounding task through the client SDK: a gated-attention policy over a "
                  "frozen beta-DRAW/VAE latent (--encoder draw|vae) or the A3C-GA conv baseline (--encoder conv). "
-                 "Rerunning the same command resumes from OUT/policy.pt.");
+                 "Rerunning the same command resumes from OUT/policy.pt; Ctrl-C stops after the current updates "
+                 "and checkpoints (a second Ctrl-C ends at once).");
   args.required("out", "DIR", "run directory: policy.pt, train_log.csv, config.json, run.json")
       .flag("encoder", "draw|vae|conv", "frame representation", "draw")
       .flag("encoder-ckpt", "CKPT", "train-draw checkpoint for draw / vae", "")
@@ -51,8 +53,8 @@ int cmd_train_policy(int argc, char** argv) {
   o.scenario_file = args.str("scenario-file");
   o.log_every_s = args.number("log-every");
   auto client = connect(connection_options(args));
-  train_policy(*client, o);
-  return 0;
+  o.interrupt = &install_interrupt_flag();
+  return train_policy(*client, o) ? 0 : 130;  // 128 + SIGINT, as a shell reports an interrupted command
 }
 
 }  // namespace langground::trainer

@@ -1,6 +1,7 @@
 // Library forms of the phase-2 commands, so `run` can chain them and tests can call them.
 #pragma once
 
+#include <atomic>
 #include <cstdint>
 #include <string>
 
@@ -23,8 +24,10 @@ struct TrainPolicyOptions {
   std::string optimizer = "adam";
   uint64_t seed = 1;
   double log_every_s = 5;
+  const std::atomic<bool>* interrupt = nullptr;  // see A3CConfig::interrupt
 };
-void train_policy(Client& client, const TrainPolicyOptions& options);
+// Returns false when options.interrupt stopped the run early (its checkpoint is written).
+bool train_policy(Client& client, const TrainPolicyOptions& options);
 
 struct EvalOptions {
   std::string policy;     // DIR/policy.pt; empty with agent == "oracle"

@@ -51,7 +51,7 @@ EnvOptions env_options(const std::string& scenario, const std::string& difficult
 
 }  // namespace
 
-void train_policy(Client& client, const TrainPolicyOptions& o) {
+bool train_policy(Client& client, const TrainPolicyOptions& o) {
   init_torch_runtime(0);
   if (o.out_dir.empty()) throw std::invalid_argument("train-policy needs an output directory (--out)");
   PolicyBundle bundle;
@@ -87,6 +87,7 @@ void train_policy(Client& client, const TrainPolicyOptions& o) {
   cfg.seed = o.seed;
   cfg.out_dir = o.out_dir;
   cfg.log_every_s = o.log_every_s;
+  cfg.interrupt = o.interrupt;
   A3CTrainer trainer(cfg, bundle, encoder);
   auto factory = [&](int w) -> std::unique_ptr<EnvBatch> {
     const uint64_t seed = o.seed * 1000003ull + static_cast<uint64_t>(w) * o.envs_per_worker;
@@ -106,6 +107,10 @@ void train_policy(Client& client, const TrainPolicyOptions& o) {
   std::printf("train-policy: %lld env steps in %.0f s (%.0f steps/s), %lld episodes, checkpoint %s/policy.pt\n",
               static_cast<long long>(c.env_steps), c.wall_seconds, c.env_steps / std::max(1e-9, c.wall_seconds),
               static_cast<long long>(c.episodes), o.out_dir.c_str());
+  if (trainer.interrupted())
+    std::printf("train-policy: interrupted before %lld env steps; rerun the same command to resume\n",
+                static_cast<long long>(o.total_steps));
+  return !trainer.interrupted();
 }
 
 EvalResult evaluate_policy(Client& client, const EvalOptions& o) {
