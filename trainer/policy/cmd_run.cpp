@@ -36,8 +36,9 @@ struct Preset {
 // paper's training length.
 const Preset kPresets[] = {
     {"quick", 300, 12, 1, 150000, 500, "about 15 minutes"},
-    {"paper", 1000, 1000, 20, 10000000, 1000, "days: 1000 beta-DRAW epochs on ~20k frames (~1.5 h per 100 "
-                                              "epochs) and 10M A3C steps (hours at the measured steps/s)"},
+    {"paper", 1000, 1000, 20, 10000000, 1000, "about 18 h: 1000 beta-DRAW epochs on ~20k frames (~1.5 h per "
+                                              "100 epochs at 366 frames/s) and 10M A3C steps (~2.5 h at ~1,100 "
+                                              "steps/s)"},
 };
 
 const Preset& find_preset(const std::string& name) {
