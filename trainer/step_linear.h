@@ -29,7 +29,7 @@ class StepLinear : public torch::nn::Module {
   at::Tensor forward(const std::vector<at::Tensor>& pieces, int64_t step);
   void finish_backward();
   // x [b, in] -> x W^T + bias with the weight in the layout oneDNN runs fastest for this b:
-  // a cached [in, out] copy from 4 rows up (2.6x faster at 8 rows, 1.45x at 64), the [out, in]
+  // a cached [in, out] copy from 3 rows up (2.6x faster at 8 rows, 1.45x at 64), the [out, in]
   // parameter itself for 1-2 rows (1.6x faster there). Measured on the encoder LSTM's shape.
   at::Tensor linear(const at::Tensor& x);
   // weight^T as a contiguous [in, out] copy. Rebuilt when the weight changes: its version counter
