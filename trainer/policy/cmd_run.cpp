@@ -27,18 +27,20 @@ struct Preset {
   int64_t draw_epochs;
   double beta;
   int64_t policy_steps;
+  int envs_per_worker;  // A3C envs per worker (2 workers)
   int eval_episodes;
   const char* cost;  // on the 2-core reference machine
 };
 
-// quick uses beta = 1: in its ~300 optimizer steps a beta of 20 drives the KL to ~0.01 nats
+// quick uses beta = 1: in its ~2,200 optimizer steps a beta of 20 drives the KL to ~0.02 nats
 // (posterior collapse), which leaves the policy nothing to see; the paper's beta = 20 needs the
-// paper's training length.
+// paper's training length. 16 envs per worker: more updates per env step than 32, at ~1,060
+// steps/s against ~1,220 (measured).
 const Preset kPresets[] = {
-    {"quick", 300, 12, 1, 150000, 500, "about 15 minutes"},
-    {"paper", 1000, 1000, 20, 10000000, 1000, "about 18 h: 1000 beta-DRAW epochs on ~20k frames (~1.5 h per "
-                                              "100 epochs at 366 frames/s) and 10M A3C steps (~2.5 h at ~1,100 "
-                                              "steps/s)"},
+    {"quick", 1000, 10, 1, 400000, 16, 500, "about 15 minutes"},
+    {"paper", 1000, 1000, 20, 10000000, 16, 1000,
+     "about 18 h: 1000 beta-DRAW epochs on ~20k frames (~1.5 h per 100 epochs at 366 frames/s) and "
+     "10M A3C steps (~2.6 h at ~1,060 steps/s)"},
 };
 
 const Preset& find_preset(const std::string& name) {
@@ -122,6 +124,7 @@ int cmd_run(int argc, char** argv) {
   tp.difficulty = difficulty;
   tp.out_dir = out + "/policy-draw-" + difficulty;
   tp.total_steps = policy_steps;
+  tp.envs_per_worker = preset.envs_per_worker;
   tp.seed = seed;
   train_policy(*client, tp);
   // 4. Evaluation and the table.
