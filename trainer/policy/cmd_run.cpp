@@ -39,8 +39,8 @@ struct Preset {
 const Preset kPresets[] = {
     {"quick", 1000, 10, 1, 400000, 16, 500, "about 15 minutes"},
     {"paper", 1000, 1000, 20, 10000000, 16, 1000,
-     "about 18 h: 1000 beta-DRAW epochs on ~20k frames (~1.5 h per 100 epochs at 366 frames/s) and "
-     "10M A3C steps (~2.6 h at ~1,060 steps/s)"},
+     "about 16 h: 1000 beta-DRAW epochs on the ~14k frames of 1000 Medium episodes (~47 s each at "
+     "the ~307 frames/s the training loop reaches) and 10M A3C steps (~2.6 h at ~1,060 steps/s)"},
 };
 
 const Preset& find_preset(const std::string& name) {
