@@ -48,6 +48,37 @@ TEST(PolicyNet, ConvBaselineFlattensTo8704AtThePapersFrameSize) {
   EXPECT_EQ(out.logits.sizes(), (std::vector<int64_t>{1, 3}));
 }
 
+// bf16 conv layers: same parameters (float32), outputs and gradients close to the fp32 network's.
+TEST(PolicyNet, Bf16ConvStackTracksFloat32) {
+  torch::manual_seed(3);
+  PolicyConfig c16 = config("conv");
+  c16.conv_precision = "bf16";
+  auto fp32 = make_policy(config("conv"));
+  auto bf16 = make_policy(c16);
+  copy_parameters(*bf16, *fp32);
+  auto frames = torch::rand({2, 3, 168, 300});
+  auto tokens = torch::tensor({{1, 2}, {3, 0}}, torch::kInt64);
+  auto lengths = torch::tensor({2, 1}, torch::kInt64);
+  auto run = [&](PolicyNet& net) {
+    auto out = net.step(frames, net.embed_instructions(tokens, lengths), torch::tensor({0, 4}, torch::kInt64),
+                        net.initial_state(2));
+    (out.value.sum() + out.logits.pow(2).sum()).backward();
+    return out;
+  };
+  auto a = run(*fp32);
+  auto b = run(*bf16);
+  EXPECT_EQ(b.value.scalar_type(), torch::kFloat32);
+  EXPECT_TRUE(torch::allclose(a.value, b.value, 0.05, 0.02)) << a.value << b.value;
+  EXPECT_TRUE(torch::allclose(a.logits, b.logits, 0.05, 0.01)) << a.logits << b.logits;
+  for (const auto& name : {"conv1.weight", "conv3.bias", "fuse.weight"}) {
+    at::Tensor ga = fp32->named_parameters()[name].grad(), gb = bf16->named_parameters()[name].grad();
+    ASSERT_TRUE(gb.defined()) << name;
+    EXPECT_EQ(gb.scalar_type(), torch::kFloat32) << name;
+    double cosine = (ga * gb).sum().item<double>() / (ga.norm() * gb.norm()).item<double>();
+    EXPECT_GT(cosine, 0.98) << name;
+  }
+}
+
 TEST(PolicyNet, InstructionEmbeddingIgnoresPadding) {
   auto net = make_policy(config("vae"));
   auto a = net->embed_instructions(torch::tensor({{3, 4, 0, 0}}, torch::kInt64), torch::tensor({2}, torch::kInt64));
@@ -65,6 +96,14 @@ TEST(PolicyNet, BadConfigNamesTheField) {
   }
   PolicyConfig round = PolicyConfig::from_json(config("conv").to_json());
   EXPECT_EQ(round.to_json(), config("conv").to_json());
+  c = config("conv");
+  c.conv_precision = "fp16";
+  try {
+    make_policy(c);
+    FAIL();
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("conv_precision = fp16"), std::string::npos);
+  }
 }
 
 }  // namespace

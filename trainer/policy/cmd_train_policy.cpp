@@ -14,6 +14,7 @@ int cmd_train_policy(int argc, char** argv) {
   args.required("out", "DIR", "run directory: policy.pt, train_log.csv, config.json, run.json")
       .flag("encoder", "draw|vae|conv", "frame representation", "draw")
       .flag("encoder-ckpt", "CKPT", "train-draw checkpoint for draw / vae", "")
+      .flag("conv-precision", "fp32|bf16", "conv layers' arithmetic (bf16: ~1.7x faster with AVX512-BF16)", "fp32")
       .flag("difficulty", "easy|medium|hard", "layout", "easy")
       .flag("steps", "N", "env steps in total (all workers)", "200000")
       .flag("workers", "N", "asynchronous workers (threads)", "2")
@@ -36,6 +37,7 @@ int cmd_train_policy(int argc, char** argv) {
   o.out_dir = args.str("out");
   o.encoder = args.str("encoder");
   o.encoder_checkpoint = args.str("encoder-ckpt");
+  o.conv_precision = args.str("conv-precision");
   o.difficulty = args.str("difficulty");
   o.total_steps = args.integer("steps");
   o.workers = static_cast<int>(args.integer("workers"));

@@ -12,7 +12,8 @@ std::string PolicyConfig::to_json() const {
   nlohmann::json j = {{"encoder", encoder}, {"vocab_size", vocab_size}, {"latent_dim", latent_dim},
                       {"frame_height", frame_height}, {"frame_width", frame_width},
                       {"hidden", hidden}, {"word_dim", word_dim}, {"gru_dim", gru_dim},
-                      {"max_steps", max_steps}, {"num_actions", num_actions}};
+                      {"max_steps", max_steps}, {"num_actions", num_actions},
+                      {"conv_precision", conv_precision}};
   return j.dump();
 }
 
@@ -30,6 +31,7 @@ PolicyConfig PolicyConfig::from_json(const std::string& text) {
     c.gru_dim = j.at("gru_dim").get<int64_t>();
     c.max_steps = j.at("max_steps").get<int64_t>();
     c.num_actions = j.at("num_actions").get<int64_t>();
+    c.conv_precision = j.value("conv_precision", std::string("fp32"));  // absent in older checkpoints
   } catch (const nlohmann::json::exception& e) {
     throw std::invalid_argument(std::string("policy config: ") + e.what());
   }
@@ -49,6 +51,7 @@ void PolicyConfig::validate() const {
   if (hidden < 1 || word_dim < 1 || gru_dim < 1) bad("hidden/word_dim/gru_dim", std::to_string(hidden), "must be >= 1");
   if (max_steps < 1) bad("max_steps", std::to_string(max_steps), "must be >= 1");
   if (num_actions < 2) bad("num_actions", std::to_string(num_actions), "must be >= 2");
+  if (conv_precision != "fp32" && conv_precision != "bf16") bad("conv_precision", conv_precision, "expected fp32 or bf16");
 }
 
 RecurrentState PolicyNet::initial_state(int64_t batch) const {
@@ -143,9 +146,7 @@ class ConvGatedPolicy : public PolicyNet {
   }
   PolicyStep step(const at::Tensor& frames, const at::Tensor& instruction, const at::Tensor& time_index,
                   const RecurrentState& s) override {
-    auto x = torch::relu(conv1_->forward(frames));
-    x = torch::relu(conv2_->forward(x));
-    x = torch::relu(conv3_->forward(x));                                   // [B, 64, 8, 17]
+    auto x = conv_stack(frames);                                           // [B, 64, 8, 17]
     x = x * torch::sigmoid(gate_->forward(instruction)).unsqueeze(2).unsqueeze(3);
     x = torch::relu(fuse_->forward(x.flatten(1)));
     auto hc = lstm_->forward(x, std::make_tuple(s.h, s.c));
@@ -156,6 +157,23 @@ class ConvGatedPolicy : public PolicyNet {
   }
 
  private:
+  at::Tensor conv_stack(const at::Tensor& frames) {
+    if (config_.conv_precision == "fp32") {
+      auto x = torch::relu(conv1_->forward(frames));
+      x = torch::relu(conv2_->forward(x));
+      return torch::relu(conv3_->forward(x));
+    }
+    // bf16: the casts of the float32 weights are part of the graph, so their gradients arrive in
+    // float32; channels-last is the layout oneDNN's bf16 kernels run fastest on (~15% here).
+    auto layer = [](nn::Conv2d& conv, const at::Tensor& x) {
+      return torch::relu(torch::conv2d(x, conv->weight.to(torch::kBFloat16), conv->bias.to(torch::kBFloat16),
+                                       conv->options.stride()));
+    };
+    auto x = frames.to(torch::kBFloat16).contiguous(at::MemoryFormat::ChannelsLast);
+    x = layer(conv3_, layer(conv2_, layer(conv1_, x)));
+    return x.to(torch::kFloat32).contiguous();
+  }
+
   InstructionEncoder instr_;
   nn::Conv2d conv1_, conv2_, conv3_;
   nn::Linear gate_;

@@ -24,6 +24,9 @@ struct PolicyConfig {
   int64_t gru_dim = 256;
   int64_t max_steps = 30;  // time embedding has max_steps + 1 rows
   int64_t num_actions = 3;
+  // conv only: "fp32", or "bf16" (conv layers in bfloat16 through oneDNN, weights kept in float32;
+  // ~1.7x the fp32 rate on CPUs with AVX512-BF16, the rest of the network stays float32).
+  std::string conv_precision = "fp32";
 
   bool uses_latent() const { return encoder != "conv"; }
   std::string to_json() const;

@@ -13,6 +13,7 @@ namespace langground::trainer {
 struct TrainPolicyOptions {
   std::string encoder = "draw";  // draw | vae | conv
   std::string encoder_checkpoint;
+  std::string conv_precision = "fp32";  // conv: fp32 | bf16 (PolicyConfig::conv_precision)
   std::string difficulty = "easy";
   std::string out_dir;
   std::string label;  // row name in the results table; empty: derived

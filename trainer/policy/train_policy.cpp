@@ -58,6 +58,7 @@ bool train_policy(Client& client, const TrainPolicyOptions& o) {
   bundle.vocab = Vocabulary::from_instructions(train_instructions(o.scenario_file));
   PolicyConfig pc;
   pc.encoder = o.encoder;
+  pc.conv_precision = o.conv_precision;
   pc.vocab_size = bundle.vocab.size();
   std::shared_ptr<const Encoder> encoder;
   int width = 300, height = 168;
