@@ -104,6 +104,14 @@ TEST(PolicyNet, BadConfigNamesTheField) {
   } catch (const std::invalid_argument& e) {
     EXPECT_NE(std::string(e.what()).find("conv_precision = fp16"), std::string::npos);
   }
+  c = config("draw");
+  c.conv_precision = "bf16";
+  try {
+    make_policy(c);
+    FAIL();
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("encoder = draw"), std::string::npos) << e.what();
+  }
 }
 
 }  // namespace

@@ -52,6 +52,8 @@ void PolicyConfig::validate() const {
   if (max_steps < 1) bad("max_steps", std::to_string(max_steps), "must be >= 1");
   if (num_actions < 2) bad("num_actions", std::to_string(num_actions), "must be >= 2");
   if (conv_precision != "fp32" && conv_precision != "bf16") bad("conv_precision", conv_precision, "expected fp32 or bf16");
+  if (encoder != "conv" && conv_precision != "fp32")
+    bad("conv_precision", conv_precision, "only the conv encoder has conv layers (encoder = " + encoder + ")");
 }
 
 RecurrentState PolicyNet::initial_state(int64_t batch) const {
