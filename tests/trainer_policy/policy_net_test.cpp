@@ -86,32 +86,26 @@ TEST(PolicyNet, InstructionEmbeddingIgnoresPadding) {
   EXPECT_TRUE(torch::allclose(a, b, 1e-5, 1e-6)) << (a - b).abs().max().item<float>();
 }
 
-TEST(PolicyNet, BadConfigNamesTheField) {
-  PolicyConfig c = config("transformer");
+// make_policy(c) must throw std::invalid_argument whose message contains `expected`.
+void expect_rejected(const PolicyConfig& c, const std::string& expected) {
   try {
     make_policy(c);
-    FAIL();
+    FAIL() << "accepted a config that should name " << expected;
   } catch (const std::invalid_argument& e) {
-    EXPECT_NE(std::string(e.what()).find("encoder = transformer"), std::string::npos);
+    EXPECT_NE(std::string(e.what()).find(expected), std::string::npos) << e.what();
   }
+}
+
+TEST(PolicyNet, BadConfigNamesTheField) {
+  expect_rejected(config("transformer"), "encoder = transformer");
   PolicyConfig round = PolicyConfig::from_json(config("conv").to_json());
   EXPECT_EQ(round.to_json(), config("conv").to_json());
-  c = config("conv");
+  PolicyConfig c = config("conv");
   c.conv_precision = "fp16";
-  try {
-    make_policy(c);
-    FAIL();
-  } catch (const std::invalid_argument& e) {
-    EXPECT_NE(std::string(e.what()).find("conv_precision = fp16"), std::string::npos);
-  }
+  expect_rejected(c, "conv_precision = fp16");
   c = config("draw");
   c.conv_precision = "bf16";
-  try {
-    make_policy(c);
-    FAIL();
-  } catch (const std::invalid_argument& e) {
-    EXPECT_NE(std::string(e.what()).find("encoder = draw"), std::string::npos) << e.what();
-  }
+  expect_rejected(c, "encoder = draw");
 }
 
 }  // namespace
