@@ -1,33 +1,15 @@
 #include "trainer/bench_draw.h"
 
-#include <algorithm>
-#include <chrono>
 #include <cstdio>
-#include <vector>
 
 #include <ATen/CPUGeneratorImpl.h>
 #include <torch/torch.h>
 
+#include "trainer/bench_timing.h"
 #include "trainer/latent_model.h"
 #include "trainer/torch_runtime.h"
 
 namespace langground::trainer {
-namespace {
-
-template <typename F>
-double median_seconds(int64_t warmup, int64_t iters, F&& f) {
-  for (int64_t i = 0; i < warmup; ++i) f();
-  std::vector<double> t;
-  for (int64_t i = 0; i < iters; ++i) {
-    const auto a = std::chrono::steady_clock::now();
-    f();
-    t.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - a).count());
-  }
-  std::sort(t.begin(), t.end());
-  return t[t.size() / 2];
-}
-
-}  // namespace
 
 BenchDrawResult bench_draw(const BenchDrawOptions& o) {
   ModelConfig config;

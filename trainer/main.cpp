@@ -21,6 +21,7 @@ const Command kCommands[] = {
     {"encode", "encode a dataset with a trained model (latent means, .npy)", cmd_encode},
     {"figures", "reconstruction and latent-traversal figures (PNG)", cmd_figures},
     {"bench-draw", "training and encoding throughput of the paper's beta-DRAW", cmd_bench_draw},
+    {"bench-conv", "the A3C-GA conv stack's cost per layer and precision", cmd_bench_conv},
     {"train-policy", "A3C + GAE grounding policy (draw / vae latent, or the A3C-GA conv baseline)", cmd_train_policy},
     {"eval", "greedy MT / ZSL accuracy with 95% intervals, per instruction, videos", cmd_eval},
     {"report", "Table 1 (Markdown + CSV) and Figure 5 from run directories", cmd_report},

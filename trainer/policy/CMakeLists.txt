@@ -17,6 +17,7 @@ add_library(langground_policy STATIC
   observation.cpp
   a3c.cpp
   evaluate.cpp
+  bench_conv.cpp
 )
 target_link_libraries(langground_policy
   PUBLIC langground_policy_core langground_trainer_models opencv_videoio
@@ -30,6 +31,7 @@ add_library(langground_policy_sdk STATIC
   cmd_eval.cpp
   cmd_report.cpp
   cmd_run.cpp
+  cmd_bench_conv.cpp
 )
 target_link_libraries(langground_policy_sdk PUBLIC langground_policy langground_trainer_sdk
   PRIVATE nlohmann_json::nlohmann_json)

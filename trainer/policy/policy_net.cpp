@@ -4,6 +4,8 @@
 #include <stdexcept>
 #include <torch/torch.h>
 
+#include "trainer/policy/conv_stack_spec.h"
+
 namespace langground::trainer {
 
 namespace nn = torch::nn;
@@ -123,20 +125,23 @@ class LatentGatedPolicy : public PolicyNet {
   Heads heads_;
 };
 
+nn::Conv2d conv_layer(const ConvLayerSpec& l) {
+  return nn::Conv2d(nn::Conv2dOptions(l.in_channels, l.out_channels, l.kernel).stride(l.stride));
+}
+
 class ConvGatedPolicy : public PolicyNet {
  public:
   explicit ConvGatedPolicy(const PolicyConfig& c)
       : PolicyNet(c),
         instr_(register_module("instruction", InstructionEncoder(c))),
-        conv1_(register_module("conv1", nn::Conv2d(nn::Conv2dOptions(3, 128, 8).stride(4)))),
-        conv2_(register_module("conv2", nn::Conv2d(nn::Conv2dOptions(128, 64, 4).stride(2)))),
-        conv3_(register_module("conv3", nn::Conv2d(nn::Conv2dOptions(64, 64, 4).stride(2)))),
-        gate_(register_module("gate", nn::Linear(c.gru_dim, 64))),
+        conv1_(register_module("conv1", conv_layer(kA3CGAConvStack[0]))),
+        conv2_(register_module("conv2", conv_layer(kA3CGAConvStack[1]))),
+        conv3_(register_module("conv3", conv_layer(kA3CGAConvStack[2]))),
+        gate_(register_module("gate", nn::Linear(c.gru_dim, kA3CGAConvStack[2].out_channels))),
         time_(register_module("time", nn::Embedding(c.max_steps + 1, 32))) {
-    auto out = [](int64_t n, int64_t k, int64_t s) { return (n - k) / s + 1; };
-    const int64_t h = out(out(out(c.frame_height, 8, 4), 4, 2), 4, 2);
-    const int64_t w = out(out(out(c.frame_width, 8, 4), 4, 2), 4, 2);
-    fuse_ = register_module("fuse", nn::Linear(64 * h * w, c.hidden));  // 8704 at 300x168
+    const int64_t flat = kA3CGAConvStack[2].out_channels * a3cga_conv_output_size(c.frame_height) *
+                         a3cga_conv_output_size(c.frame_width);
+    fuse_ = register_module("fuse", nn::Linear(flat, c.hidden));  // 8704 at 300x168
     lstm_ = register_module("lstm", nn::LSTMCell(c.hidden, c.hidden));
     heads_.actor = register_module("actor", nn::Linear(c.hidden + 32, c.num_actions));
     heads_.critic = register_module("critic", nn::Linear(c.hidden + 32, 1));
