@@ -77,9 +77,18 @@ Curve read_curve(const std::string& dir, const std::string& label) {
   return c;
 }
 
+// Twelve distinguishable line colors (BGR), so a Table 1 worth of runs never shares one.
+cv::Scalar curve_color(size_t i) {
+  static const cv::Scalar kColors[] = {{180, 119, 31}, {14, 127, 255}, {44, 160, 44},  {40, 39, 214},
+                                       {189, 103, 148}, {75, 86, 140}, {194, 119, 227}, {127, 127, 127},
+                                       {34, 189, 188}, {207, 190, 23}, {0, 0, 0},       {128, 0, 0}};
+  return kColors[i % std::size(kColors)];
+}
+
+constexpr int kPanelHeight = 340, kLegendRow = 18;
+
 // One panel: each curve's accuracy against x (steps or wall seconds).
 void draw_panel(cv::Mat& img, cv::Rect area, const std::vector<Curve>& curves, bool by_wall, const std::string& xlabel) {
-  static const cv::Scalar kColors[] = {{200, 60, 30}, {30, 140, 30}, {30, 30, 200}, {160, 30, 160}, {20, 150, 180}, {90, 90, 90}};
   double xmax = 1;
   for (const Curve& c : curves)
     for (double x : by_wall ? c.wall : c.steps) xmax = std::max(xmax, x);
@@ -102,9 +111,16 @@ void draw_panel(cv::Mat& img, cv::Rect area, const std::vector<Curve>& curves, b
     for (size_t k = 0; k < xs.size(); ++k)
       pts.push_back({plot.x + static_cast<int>(xs[k] / xmax * plot.width),
                      plot.y + plot.height - static_cast<int>(std::clamp(c.accuracy[k], 0.0, 1.0) * plot.height)});
-    if (pts.size() > 1) cv::polylines(img, pts, false, kColors[i % std::size(kColors)], 2, cv::LINE_AA);
-    cv::putText(img, c.label, {plot.x + 8, plot.y + 16 + 16 * static_cast<int>(i)}, cv::FONT_HERSHEY_SIMPLEX, 0.42,
-                kColors[i % std::size(kColors)], 1, cv::LINE_AA);
+    if (pts.size() > 1) cv::polylines(img, pts, false, curve_color(i), 2, cv::LINE_AA);
+  }
+}
+
+// The legend under both panels, two columns, a line sample beside each label.
+void draw_legend(cv::Mat& img, int top, const std::vector<Curve>& curves) {
+  for (size_t i = 0; i < curves.size(); ++i) {
+    const int x = 60 + 470 * static_cast<int>(i % 2), y = top + kLegendRow * static_cast<int>(i / 2) + 12;
+    cv::line(img, {x, y - 4}, {x + 28, y - 4}, curve_color(i), 2, cv::LINE_AA);
+    cv::putText(img, curves[i].label, {x + 36, y}, cv::FONT_HERSHEY_SIMPLEX, 0.42, {0, 0, 0}, 1, cv::LINE_AA);
   }
 }
 
@@ -199,10 +215,12 @@ std::vector<std::string> plot_learning_curves(const std::vector<std::string>& ru
   }
   std::vector<std::string> written;
   for (const auto& [difficulty, curves] : by_difficulty) {
-    cv::Mat img(360, 1000, CV_8UC3, cv::Scalar(255, 255, 255));
+    const int legend_rows = static_cast<int>((curves.size() + 1) / 2);
+    cv::Mat img(20 + kPanelHeight + legend_rows * kLegendRow + 8, 1000, CV_8UC3, cv::Scalar(255, 255, 255));
     cv::putText(img, "Train accuracy (last 200 episodes), " + difficulty, {20, 16}, cv::FONT_HERSHEY_SIMPLEX, 0.5, {0, 0, 0}, 1, cv::LINE_AA);
-    draw_panel(img, {0, 20, 500, 340}, curves, false, "env steps");
-    draw_panel(img, {500, 20, 500, 340}, curves, true, "wall time");
+    draw_panel(img, {0, 20, 500, kPanelHeight}, curves, false, "env steps");
+    draw_panel(img, {500, 20, 500, kPanelHeight}, curves, true, "wall time");
+    draw_legend(img, 20 + kPanelHeight, curves);
     const std::string path = out_dir + "/figure5-" + difficulty + ".png";
     if (!cv::imwrite(path, img)) throw std::runtime_error("cannot write '" + path + "'");
     written.push_back(path);
