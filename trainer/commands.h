@@ -10,6 +10,7 @@ int cmd_encode(int argc, char** argv);
 int cmd_figures(int argc, char** argv);
 int cmd_bench_draw(int argc, char** argv);
 int cmd_bench_conv(int argc, char** argv);
+int cmd_probe(int argc, char** argv);
 int cmd_train_policy(int argc, char** argv);
 int cmd_eval(int argc, char** argv);
 int cmd_report(int argc, char** argv);

@@ -24,6 +24,7 @@ const Command kCommands[] = {
     {"bench-conv", "the A3C-GA conv stack's cost per layer and precision", cmd_bench_conv},
     {"train-policy", "A3C + GAE grounding policy (draw / vae latent, or the A3C-GA conv baseline)", cmd_train_policy},
     {"eval", "greedy MT / ZSL accuracy with 95% intervals, per instruction, videos", cmd_eval},
+    {"probe", "supervised probe: does a frozen latent hold where the named object is?", cmd_probe},
     {"report", "Table 1 (Markdown + CSV) and Figure 5 from run directories", cmd_report},
     {"run", "the main job: collect, train beta-DRAW, train A3C, evaluate, print the table", cmd_run},
 };

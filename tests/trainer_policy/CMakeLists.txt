@@ -5,6 +5,7 @@ if(TARGET langground_policy)
     policy_net_test.cpp
     a3c_test.cpp
     evaluate_test.cpp
+    slot_probe_test.cpp
   )
   target_link_libraries(policy_tests PRIVATE langground_policy GTest::gtest_main)
   gtest_discover_tests(policy_tests DISCOVERY_TIMEOUT 60)

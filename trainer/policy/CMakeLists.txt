@@ -18,6 +18,7 @@ add_library(langground_policy STATIC
   a3c.cpp
   evaluate.cpp
   bench_conv.cpp
+  slot_probe.cpp
 )
 target_link_libraries(langground_policy
   PUBLIC langground_policy_core langground_trainer_models opencv_videoio
@@ -32,6 +33,8 @@ add_library(langground_policy_sdk STATIC
   cmd_report.cpp
   cmd_run.cpp
   cmd_bench_conv.cpp
+  probe_run.cpp
+  cmd_probe.cpp
 )
 target_link_libraries(langground_policy_sdk PUBLIC langground_policy langground_trainer_sdk
   PRIVATE nlohmann_json::nlohmann_json)

@@ -13,5 +13,13 @@ namespace trainer {
 // One action for each env in `obs` from its ground truth (0 left, 1 right, 2 forward).
 void oracle_actions(const std::vector<StepResult>& obs, std::vector<int>& actions);
 
+// The object's bearing from the agent relative to where it faces, degrees in (-180, 180];
+// positive is to the left.
+double relative_bearing_deg(const GroundTruth& truth, const ObjectTruth& object);
+
+// Where the correct object stands when all objects are ordered left to right as the agent faces
+// them (0 = leftmost): the label of the slot probe.
+int correct_slot_left_to_right(const GroundTruth& truth);
+
 }  // namespace trainer
 }  // namespace langground

@@ -1,0 +1,82 @@
+// langground-train probe: how much of the grounding a frozen representation holds, by supervision.
+#include <cstdio>
+#include <set>
+#include <string>
+
+#include "trainer/cli_args.h"
+#include "trainer/commands.h"
+#include "trainer/connection.h"
+#include "trainer/policy/probe_run.h"
+
+namespace langground::trainer {
+namespace {
+
+std::string rate(const ProbeScore& s, const std::string& cls) {
+  const auto it = s.per_class.find(cls);
+  if (it == s.per_class.end() || it->second.second == 0) return "-";
+  char b[32];
+  std::snprintf(b, sizeof b, "%.2f (%lld)", static_cast<double>(it->second.first) / it->second.second,
+                static_cast<long long>(it->second.second));
+  return b;
+}
+
+// Overall accuracy per set, then one row per target class (accuracy and episodes per set).
+void print_scores(const ProbeRunResult& r) {
+  std::printf("%-18s %14s %14s %14s\n", "target", "fit", "held-out", "zsl");
+  std::printf("%-18s %14.3f %14.3f %14.3f\n", "all", r.fit.accuracy(), r.heldout.accuracy(), r.zsl.accuracy());
+  std::set<std::string> classes;
+  for (const ProbeScore* s : {&r.fit, &r.heldout, &r.zsl})
+    for (const auto& entry : s->per_class) classes.insert(entry.first);
+  for (const std::string& c : classes)
+    std::printf("%-18s %14s %14s %14s\n", c.c_str(), rate(r.fit, c).c_str(), rate(r.heldout, c).c_str(),
+                rate(r.zsl, c).c_str());
+}
+
+}  // namespace
+
+int cmd_probe(int argc, char** argv) {
+  ArgParser args("probe",
+                 "Supervised probe of a frozen representation: the latent policy's network learns,\n"
+                 "from the first frame of an episode, which object (left to right) the instruction\n"
+                 "names. Fitted on train-instruction layouts; scored on held-out layouts and on the\n"
+                 "zero-shot instructions. Next to a policy's greedy accuracy it tells whether the\n"
+                 "representation or the reinforcement learning falls short.");
+  args.flag("encoder-ckpt", "CKPT", "beta-DRAW or VAE checkpoint (train-draw --out)", "")
+      .flag("difficulty", "easy|medium|hard", "layout (Easy shows every object in the first frame)", "easy")
+      .flag("fit-episodes", "N", "first frames to fit on", "4000")
+      .flag("heldout-episodes", "N", "first frames of new layouts, train instructions", "1000")
+      .flag("zsl-episodes", "N", "first frames with the zero-shot instructions", "1000")
+      .flag("epochs", "N", "passes over the fit set", "40")
+      .flag("batch", "N", "minibatch", "256")
+      .flag("lr", "LR", "Adam learning rate", "0.001")
+      .flag("envs", "N", "envs reset together", "16")
+      .flag("seed", "S", "layouts and probe initialisation", "0")
+      .flag("scenario", "NAME", "server scenario", "benchmark");
+  add_connection_flags(args);
+  if (!args.parse(argc, argv)) return 0;
+  ProbeRunOptions o;
+  o.encoder_checkpoint = args.str("encoder-ckpt");
+  o.difficulty = args.str("difficulty");
+  o.fit_episodes = static_cast<int>(args.integer("fit-episodes"));
+  o.heldout_episodes = static_cast<int>(args.integer("heldout-episodes"));
+  o.zsl_episodes = static_cast<int>(args.integer("zsl-episodes"));
+  o.envs = static_cast<int>(args.integer("envs"));
+  o.seed = args.unsigned_integer("seed");
+  o.scenario = args.str("scenario");
+  o.probe.epochs = args.integer("epochs");
+  o.probe.batch = args.integer("batch");
+  o.probe.lr = args.number("lr");
+  o.probe.seed = o.seed;
+  auto client = connect(connection_options(args));
+  const ProbeRunResult r = run_slot_probe(*client, o);
+  std::printf("probe: %s on %s, %lld slots (chance %.2f); loss %.3f after epoch 1, %.3f after %zu\n",
+              o.encoder_checkpoint.c_str(), o.difficulty.c_str(), static_cast<long long>(r.slots), 1.0 / r.slots,
+              r.losses.front(), r.losses.back(), r.losses.size());
+  std::printf("accuracy naming the target's slot from the first frame (fit %lld, held-out %lld, zsl %lld episodes):\n",
+              static_cast<long long>(r.fit.total), static_cast<long long>(r.heldout.total),
+              static_cast<long long>(r.zsl.total));
+  print_scores(r);
+  return 0;
+}
+
+}  // namespace langground::trainer

@@ -1,0 +1,81 @@
+#include "trainer/policy/probe_run.h"
+
+#include <stdexcept>
+#include <torch/torch.h>
+
+#include "trainer/connection.h"
+#include "trainer/encoder.h"
+#include "trainer/policy/observation.h"
+#include "trainer/policy/scripted_agent.h"
+#include "trainer/policy/sdk_env_batch.h"
+#include "trainer/policy/vocabulary.h"
+#include "trainer/torch_runtime.h"
+
+namespace langground::trainer {
+namespace {
+
+// Resets `envs` envs round after round (fresh seeds each time) until `episodes` first frames are
+// in; each frame is encoded at once, so only the latents are kept.
+ProbeSet first_frames(Client& client, const Encoder& encoder, InstructionTable& table, const EnvOptions& base,
+                      int episodes, int envs, int64_t* slots) {
+  SdkEnvBatch batch(client, envs, base);
+  std::vector<at::Tensor> features;
+  std::vector<int64_t> instruction, label;
+  ProbeSet set;
+  for (uint64_t round = 0; static_cast<int>(label.size()) < episodes; ++round) {
+    const std::vector<StepResult>& obs = batch.reset(base.seed + round * static_cast<uint64_t>(envs));
+    features.push_back(policy_features(obs, &encoder));
+    for (const StepResult& r : obs) {
+      const GroundTruth& t = r.info.truth;
+      if (*slots == 0) *slots = static_cast<int64_t>(t.objects.size());
+      if (static_cast<int64_t>(t.objects.size()) != *slots)
+        throw std::runtime_error("probe: layouts of " + base.difficulty + " hold " + std::to_string(*slots) +
+                                 " and " + std::to_string(t.objects.size()) +
+                                 " objects; the probe needs one count");
+      instruction.push_back(table.id(r.observation.instruction));
+      label.push_back(correct_slot_left_to_right(t));
+      set.target_class.push_back(t.objects.at(t.correct_slot).class_name);
+    }
+  }
+  set.features = torch::cat(features).slice(0, 0, episodes).contiguous();
+  set.instruction = torch::tensor(instruction, torch::kInt64).slice(0, 0, episodes).clone();
+  set.label = torch::tensor(label, torch::kInt64).slice(0, 0, episodes).clone();
+  set.target_class.resize(episodes);
+  return set;
+}
+
+}  // namespace
+
+ProbeRunResult run_slot_probe(Client& client, const ProbeRunOptions& o) {
+  init_torch_runtime(0);
+  if (o.encoder_checkpoint.empty()) throw std::invalid_argument("probe needs --encoder-ckpt (a train-draw checkpoint)");
+  if (o.fit_episodes <= 0 || o.heldout_episodes <= 0 || o.zsl_episodes <= 0 || o.envs <= 0)
+    throw std::invalid_argument("probe: episodes (fit " + std::to_string(o.fit_episodes) + ", held-out " +
+                                std::to_string(o.heldout_episodes) + ", zsl " + std::to_string(o.zsl_episodes) +
+                                ") and envs (" + std::to_string(o.envs) + ") must be > 0");
+  const Encoder encoder(o.encoder_checkpoint);
+  const Vocabulary vocab = Vocabulary::from_instructions(train_instructions(""));
+  InstructionTable table(&vocab);
+  EnvOptions base;
+  base.scenario = o.scenario;
+  base.difficulty = o.difficulty;
+  base.width = static_cast<int>(encoder.config().width);
+  base.height = static_cast<int>(encoder.config().height);
+  ProbeRunResult r;
+  // Three disjoint seed ranges: the held-out and zero-shot layouts are never fitted.
+  base.seed = o.seed;
+  const ProbeSet fit = first_frames(client, encoder, table, base, o.fit_episodes, o.envs, &r.slots);
+  base.seed = o.seed + 1000000007ull;
+  const ProbeSet heldout = first_frames(client, encoder, table, base, o.heldout_episodes, o.envs, &r.slots);
+  base.seed = o.seed + 2000000014ull;
+  base.split = "test";
+  const ProbeSet zsl = first_frames(client, encoder, table, base, o.zsl_episodes, o.envs, &r.slots);
+  SlotProbe probe(table.tokens(), table.lengths(), vocab.size(), encoder.latent_dim(), r.slots, o.seed);
+  r.losses = probe.fit(fit, o.probe);
+  r.fit = probe.score(fit);
+  r.heldout = probe.score(heldout);
+  r.zsl = probe.score(zsl);
+  return r;
+}
+
+}  // namespace langground::trainer

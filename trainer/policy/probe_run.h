@@ -1,0 +1,33 @@
+// `langground-train probe` as a library call: first frames of fresh episodes through the client
+// SDK, encoded by a frozen beta-DRAW / VAE checkpoint, then the slot probe (slot_probe.h) fitted
+// on train-instruction layouts and scored on held-out layouts (MT-like) and on the zero-shot
+// instructions (ZSL-like).
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "langground/langground.h"
+#include "trainer/policy/slot_probe.h"
+
+namespace langground::trainer {
+
+struct ProbeRunOptions {
+  std::string encoder_checkpoint;
+  std::string difficulty = "easy";
+  std::string scenario = "benchmark";
+  int fit_episodes = 4000, heldout_episodes = 1000, zsl_episodes = 1000, envs = 16;
+  uint64_t seed = 0;
+  ProbeOptions probe;
+};
+
+struct ProbeRunResult {
+  int64_t slots = 0;
+  std::vector<double> losses;  // per epoch
+  ProbeScore fit, heldout, zsl;
+};
+
+ProbeRunResult run_slot_probe(Client& client, const ProbeRunOptions& options);
+
+}  // namespace langground::trainer

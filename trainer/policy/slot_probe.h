@@ -1,0 +1,57 @@
+// A supervised probe of a frozen representation. The latent policy's own network (gated attention,
+// Linear 256, LSTM cell, its head sized to the object slots) learns by cross-entropy which object,
+// counted left to right in the view, the instruction names, from an episode's first frame. On Easy
+// the first frame shows every object, so a policy that knows where to go must be able to name the
+// slot: the probe's held-out accuracy next to the A3C policy's says whether the representation or
+// the reinforcement learning is what falls short.
+#pragma once
+
+#include <cstdint>
+#include <map>
+#include <memory>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include <ATen/core/Tensor.h>
+
+namespace langground::trainer {
+
+struct ProbeSet {
+  at::Tensor features;     // [N, latent_dim] float, the frozen encoder's output per first frame
+  at::Tensor instruction;  // [N] int64, rows of the instruction token table
+  at::Tensor label;        // [N] int64, the target's slot counted left to right
+  std::vector<std::string> target_class;  // [N], for the per-class breakdown
+  int64_t size() const { return features.defined() ? features.size(0) : 0; }
+};
+
+struct ProbeOptions {
+  int64_t epochs = 40, batch = 256;
+  double lr = 1e-3;
+  uint64_t seed = 0;
+};
+
+struct ProbeScore {
+  int64_t correct = 0, total = 0;
+  std::map<std::string, std::pair<int64_t, int64_t>> per_class;  // target class -> (correct, total)
+  double accuracy() const { return total ? static_cast<double>(correct) / total : 0.0; }
+};
+
+class SlotProbe {
+ public:
+  // tokens [K, L] / lengths [K]: the instruction table the sets' rows index; slots: objects per
+  // layout (the head's size). Weights are initialised from `seed`.
+  SlotProbe(at::Tensor tokens, at::Tensor lengths, int64_t vocab_size, int64_t latent_dim, int64_t slots,
+            uint64_t seed);
+  ~SlotProbe();
+  // Minibatch Adam over `data`; returns each epoch's mean loss. Throws std::invalid_argument for
+  // sets whose shapes disagree or whose labels fall outside the slots.
+  std::vector<double> fit(const ProbeSet& data, const ProbeOptions& options);
+  ProbeScore score(const ProbeSet& data) const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace langground::trainer
