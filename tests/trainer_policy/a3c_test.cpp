@@ -97,6 +97,27 @@ TEST(A3C, ResumedRunEqualsAnUninterruptedOne) {
   std::system(("rm -rf " + a_dir + " " + b_dir).c_str());
 }
 
+// Resuming with another --lr uses it (the archive's own rate would otherwise come back with
+// Adam's state): a vanishing rate leaves the checkpoint's weights where they were.
+TEST(A3C, ResumeTrainsAtThisRunsLearningRate) {
+  const std::string dir = temp_dir();
+  {
+    A3CTrainer first(small_config(5, dir), fresh_bundle(6), nullptr);
+    first.train(scripted_envs());
+  }
+  const PolicyBundle before = load_policy_checkpoint(dir + "/policy.pt");
+  A3CConfig slow = small_config(10, dir);
+  slow.lr = 1e-12;
+  A3CTrainer second(slow, fresh_bundle(7), nullptr);
+  EXPECT_EQ(second.train(scripted_envs()).updates, 10);
+  const PolicyBundle after = load_policy_checkpoint(dir + "/policy.pt");
+  auto pa = before.net->parameters(), pb = after.net->parameters();
+  double moved = 0;
+  for (size_t i = 0; i < pa.size(); ++i) moved = std::max(moved, (pa[i] - pb[i]).abs().max().item<double>());
+  EXPECT_LT(moved, 1e-8) << "5 updates at lr 1e-12 moved a weight by " << moved;
+  std::system(("rm -rf " + dir).c_str());
+}
+
 // An interrupt stops every worker after its current update; the checkpoint then holds exactly the
 // updates that were applied, and rerunning finishes the run.
 TEST(A3C, InterruptStopsEarlyWithACheckpointThatResumes) {

@@ -363,6 +363,9 @@ TrainCounters A3CTrainer::train(const EnvBatchFactory& make_envs) {
         torch::serialize::InputArchive opt_ar;
         prev.archive->read("optimizer", opt_ar);
         m.opt->load(opt_ar);
+        // The archive brings its learning rate back; this run's --lr wins (a lower rate to finish
+        // a run is the usual reason to resume with another one), as config.json records.
+        for (auto& group : m.opt->param_groups()) group.options().set_lr(cfg.lr);
       }
       if (static_cast<int>(prev.worker_updates.size()) == cfg.workers) m.worker_updates = prev.worker_updates;
       if (!cfg.quiet)
