@@ -97,6 +97,17 @@ TEST(A3C, ResumedRunEqualsAnUninterruptedOne) {
   std::system(("rm -rf " + a_dir + " " + b_dir).c_str());
 }
 
+TEST(A3C, LinearScheduleAnnealsTheRateToZeroAtTheLastStep) {
+  A3CConfig c = small_config(100, "");
+  c.lr = 1e-3;
+  EXPECT_DOUBLE_EQ(learning_rate_at(c, c.total_steps / 2), 1e-3);  // constant by default
+  c.lr_schedule = "linear";
+  EXPECT_DOUBLE_EQ(learning_rate_at(c, 0), 1e-3);
+  EXPECT_DOUBLE_EQ(learning_rate_at(c, c.total_steps / 4), 0.75e-3);
+  EXPECT_DOUBLE_EQ(learning_rate_at(c, c.total_steps), 0.0);
+  EXPECT_DOUBLE_EQ(learning_rate_at(c, c.total_steps * 2), 0.0);  // past the end: no negative rate
+}
+
 // Resuming with another --lr uses it (the archive's own rate would otherwise come back with
 // Adam's state): a vanishing rate leaves the checkpoint's weights where they were.
 TEST(A3C, ResumeTrainsAtThisRunsLearningRate) {
@@ -162,6 +173,14 @@ TEST(A3C, BadCheckpointsAndConfigsGiveClearErrors) {
   A3CConfig bad = small_config(1, "");
   bad.gamma = 1.5;
   EXPECT_THROW(A3CTrainer(bad, fresh_bundle(1), nullptr), std::invalid_argument);
+  A3CConfig bad_schedule = small_config(1, "");
+  bad_schedule.lr_schedule = "cosine";
+  try {
+    A3CTrainer t(bad_schedule, fresh_bundle(1), nullptr);
+    FAIL() << "an unknown lr schedule was accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("cosine"), std::string::npos) << e.what();
+  }
   PolicyBundle latent = fresh_bundle(1);
   PolicyConfig pc = latent.net->config();
   pc.encoder = "draw";

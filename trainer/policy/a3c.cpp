@@ -4,6 +4,7 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <cmath>
@@ -40,7 +41,15 @@ void A3CConfig::validate() const {
   if (optimizer != "adam" && optimizer != "sgd")
     throw std::invalid_argument("A3C config: optimizer = " + optimizer + ": expected adam or sgd");
   if (total_steps < 1) bad("total_steps", static_cast<double>(total_steps), "must be >= 1");
+  if (lr_schedule != "constant" && lr_schedule != "linear")
+    throw std::invalid_argument("A3C config: lr_schedule = " + lr_schedule + ": expected constant or linear");
   if (segment_updates < 1) bad("segment_updates", static_cast<double>(segment_updates), "must be >= 1");
+}
+
+double learning_rate_at(const A3CConfig& c, int64_t env_steps) {
+  if (c.lr_schedule == "constant") return c.lr;
+  const double left = 1.0 - static_cast<double>(env_steps) / static_cast<double>(c.total_steps);
+  return c.lr * std::clamp(left, 0.0, 1.0);
 }
 
 namespace {
@@ -329,6 +338,8 @@ void A3CTrainer::Impl::run_worker(int w, EnvBatch& envs) {
       if (local_params[i].grad().defined()) shared_params[i].mutable_grad().copy_(local_params[i].grad());
       else shared_params[i].mutable_grad().zero_();
     }
+    if (cfg.lr_schedule != "constant")
+      for (auto& group : opt->param_groups()) group.options().set_lr(learning_rate_at(cfg, env_steps.load()));
     opt->step();
     ++worker_updates[w];
     ++bundle.counters.updates;
@@ -376,7 +387,7 @@ TrainCounters A3CTrainer::train(const EnvBatchFactory& make_envs) {
                                                            {"rollout", cfg.rollout}, {"gamma", cfg.gamma}, {"tau", cfg.tau},
                                                            {"entropy_coef", cfg.entropy_coef}, {"value_coef", cfg.value_coef},
                                                            {"grad_clip", cfg.grad_clip}, {"optimizer", cfg.optimizer},
-                                                           {"lr", cfg.lr}, {"total_steps", cfg.total_steps}, {"seed", cfg.seed},
+                                                           {"lr", cfg.lr}, {"lr_schedule", cfg.lr_schedule}, {"total_steps", cfg.total_steps}, {"seed", cfg.seed},
                                                            {"segment_updates", cfg.segment_updates}}},
                                                   {"policy", json::parse(m.bundle.net->config().to_json())},
                                                   {"encoder_checkpoint", m.bundle.encoder_checkpoint}}

@@ -30,6 +30,9 @@ struct A3CConfig {
   double grad_clip = 40.0;
   std::string optimizer = "adam";  // adam (shared) | sgd (the seed's)
   double lr = 1e-3;
+  // constant, or linear: annealed from lr to 0 at total_steps (Mnih et al.'s A3C); a lower rate
+  // late in a run measured +0.03 greedy MT here (see the README).
+  std::string lr_schedule = "constant";
   int64_t total_steps = 100000;  // env steps, all workers together
   uint64_t seed = 1;
   // Every `segment_updates` updates of a worker its envs are reseeded and its sampler reseeded
@@ -46,6 +49,9 @@ struct A3CConfig {
   const std::atomic<bool>* interrupt = nullptr;
   void validate() const;  // throws std::invalid_argument naming the field and value
 };
+
+// The learning rate the schedule gives after `env_steps` env steps (all workers together).
+double learning_rate_at(const A3CConfig& config, int64_t env_steps);
 
 struct TrainCounters {
   int64_t env_steps = 0;

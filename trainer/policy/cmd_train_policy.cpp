@@ -24,6 +24,7 @@ int cmd_train_policy(int argc, char** argv) {
       .flag("tau", "T", "GAE lambda (the baseline: 1.0)", "1.0")
       .flag("optimizer", "adam|sgd", "shared Adam or the seed's SGD", "adam")
       .flag("lr", "LR", "learning rate", "0.001")
+      .flag("lr-schedule", "constant|linear", "linear: annealed to 0 at --steps (A3C's schedule)", "constant")
       .flag("entropy", "C", "entropy bonus", "0.01")
       .flag("living-reward", "R", "reward per step that reaches nothing", "0")
       .flag("seed", "S", "seed of envs, sampling and initialisation", "1")
@@ -47,6 +48,7 @@ int cmd_train_policy(int argc, char** argv) {
   o.tau = args.number("tau");
   o.optimizer = args.str("optimizer");
   o.lr = args.number("lr");
+  o.lr_schedule = args.str("lr-schedule");
   o.entropy = args.number("entropy");
   o.living_reward = args.number("living-reward");
   o.seed = args.unsigned_integer("seed");

@@ -82,6 +82,7 @@ bool train_policy(Client& client, const TrainPolicyOptions& o) {
   cfg.threads_per_worker = o.threads_per_worker;
   cfg.tau = o.tau;
   cfg.lr = o.lr;
+  cfg.lr_schedule = o.lr_schedule;
   cfg.entropy_coef = o.entropy;
   cfg.optimizer = o.optimizer;
   cfg.total_steps = o.total_steps;
