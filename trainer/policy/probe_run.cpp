@@ -56,20 +56,16 @@ ProbeRunResult run_slot_probe(Client& client, const ProbeRunOptions& o) {
   const Encoder encoder(o.encoder_checkpoint);
   const Vocabulary vocab = Vocabulary::from_instructions(train_instructions(""));
   InstructionTable table(&vocab);
-  EnvOptions base;
-  base.scenario = o.scenario;
-  base.difficulty = o.difficulty;
-  base.width = static_cast<int>(encoder.config().width);
-  base.height = static_cast<int>(encoder.config().height);
+  const int width = static_cast<int>(encoder.config().width), height = static_cast<int>(encoder.config().height);
+  auto frames_of = [&](const std::string& split, uint64_t seed, int episodes, int64_t* slots) {
+    return first_frames(client, encoder, table, env_options(o.scenario, o.difficulty, split, width, height, seed, 0.0),
+                        episodes, o.envs, slots);
+  };
   ProbeRunResult r;
   // Three disjoint seed ranges: the held-out and zero-shot layouts are never fitted.
-  base.seed = o.seed;
-  const ProbeSet fit = first_frames(client, encoder, table, base, o.fit_episodes, o.envs, &r.slots);
-  base.seed = o.seed + 1000000007ull;
-  const ProbeSet heldout = first_frames(client, encoder, table, base, o.heldout_episodes, o.envs, &r.slots);
-  base.seed = o.seed + 2000000014ull;
-  base.split = "test";
-  const ProbeSet zsl = first_frames(client, encoder, table, base, o.zsl_episodes, o.envs, &r.slots);
+  const ProbeSet fit = frames_of("train", o.seed, o.fit_episodes, &r.slots);
+  const ProbeSet heldout = frames_of("train", o.seed + 1000000007ull, o.heldout_episodes, &r.slots);
+  const ProbeSet zsl = frames_of("test", o.seed + 2000000014ull, o.zsl_episodes, &r.slots);
   SlotProbe probe(table.tokens(), table.lengths(), vocab.size(), encoder.latent_dim(), r.slots, o.seed);
   r.losses = probe.fit(fit, o.probe);
   r.fit = probe.score(fit);

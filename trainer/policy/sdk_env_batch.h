@@ -9,6 +9,11 @@
 
 namespace langground::trainer {
 
+// The env options every phase-2 command asks for: a scenario, difficulty, instruction split, frame
+// size (the encoder's, or the conv baseline's 300x168), seed and living reward.
+EnvOptions env_options(const std::string& scenario, const std::string& difficulty, const std::string& split,
+                       int width, int height, uint64_t seed, double living_reward);
+
 class SdkEnvBatch : public EnvBatch {
  public:
   // `count` envs like `base` (env i seeded base.seed + i), auto-reset on.

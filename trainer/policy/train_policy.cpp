@@ -36,19 +36,6 @@ std::string derived_label(const std::string& encoder, const std::string& ckpt) {
   return m.str();
 }
 
-EnvOptions env_options(const std::string& scenario, const std::string& difficulty, const std::string& split,
-                       int width, int height, uint64_t seed, double living) {
-  EnvOptions e;
-  e.scenario = scenario;
-  e.difficulty = difficulty;
-  e.split = split;
-  e.width = width;
-  e.height = height;
-  e.seed = seed;
-  e.living_reward = living;
-  return e;
-}
-
 }  // namespace
 
 bool train_policy(Client& client, const TrainPolicyOptions& o) {
