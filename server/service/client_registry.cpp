@@ -68,6 +68,12 @@ std::vector<ClientRegistry::Removed> ClientRegistry::expire(std::chrono::millise
   return out;
 }
 
+void ClientRegistry::forgive(Clock::duration pause) {
+  if (pause <= Clock::duration::zero()) return;
+  std::lock_guard<std::mutex> lock(mutex_);
+  for (auto& [id, entry] : clients_) entry.last_seen += pause;
+}
+
 size_t ClientRegistry::size() const {
   std::lock_guard<std::mutex> lock(mutex_);
   return clients_.size();

@@ -33,6 +33,9 @@ class ClientRegistry {
   Removed remove(uint64_t client_id);
   // Forgets every client silent for longer than lease.
   std::vector<Removed> expire(std::chrono::milliseconds lease);
+  // Counts a stretch during which the server itself was not running (SIGSTOP, a debugger, a
+  // suspended host) as heard from: it could not have heard anyone then.
+  void forgive(Clock::duration pause);
   size_t size() const;
   std::string name_of(uint64_t client_id) const;
 

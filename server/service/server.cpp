@@ -852,11 +852,22 @@ void Server::Impl::run_status() {
   auto last_publish = Clock::now();
   uint64_t last_steps = 0;
   publish_status(0);
+  auto last_wake = Clock::now();
   std::unique_lock<std::mutex> lock(status_mutex_);
   while (!stopping_) {
     status_cv_.wait_for(lock, tick, [&] { return stopping_; });
     if (stopping_) break;
     lock.unlock();
+    // This loop wakes every tick; a much longer gap means the process was stopped (an embedded
+    // server is stopped with its trainer), and the pause must not count as its clients' silence.
+    const auto woke = Clock::now();
+    const auto stalled = woke - last_wake - tick;
+    if (stalled > std::chrono::milliseconds(opt_.lease_ms / 4)) {
+      clients_.forgive(stalled);
+      const auto ms = std::chrono::duration_cast<std::chrono::milliseconds>(stalled).count();
+      if (!opt_.quiet) log_line("resumed after a " + std::to_string(ms) + " ms pause; client leases extended by it");
+    }
+    last_wake = woke;
     for (auto& gone : clients_.expire(std::chrono::milliseconds(opt_.lease_ms)))
       reclaim(std::move(gone), "lease expired");
     const auto now = Clock::now();

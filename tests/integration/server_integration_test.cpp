@@ -348,6 +348,23 @@ TEST(ServerIntegration, KilledClientHasItsEnvsReclaimed) {
   EXPECT_EQ(env.reset().observation.step, 0);
 }
 
+TEST(ServerIntegration, StoppedAndContinuedServerKeepsItsClientsEnvs) {
+  // A server stopped for longer than its lease (SIGSTOP; an embedded server stops with its
+  // trainer) heard nobody meanwhile: resuming it must not reclaim its clients' envs.
+  const int domain = private_domain();
+  ServerProcess server(kServer, domain, {"--status-ms", "100", "--lease-ms", "400"});
+  Client client(client_options(domain, "patient"));
+  Env env = client.make_env(env_options(server.id(), 3));
+  env.reset();
+  ASSERT_EQ(kill(server.pid(), SIGSTOP), 0);
+  std::this_thread::sleep_for(1500ms);
+  ASSERT_EQ(kill(server.pid(), SIGCONT), 0);
+  std::this_thread::sleep_for(500ms);
+  EXPECT_EQ(env.step(1).observation.step, 1u);
+  EXPECT_EQ(server.log().find("lease expired"), std::string::npos) << server.log();
+  EXPECT_NE(server.log().find("pause; client leases extended"), std::string::npos) << server.log();
+}
+
 TEST(ServerIntegration, ShutdownLeavesNothingInDevShm) {
   const int domain = private_domain();
   auto server = std::make_unique<ServerProcess>(kServer, domain, std::vector<std::string>{"--status-ms", "200"});

@@ -59,5 +59,23 @@ TEST(ClientRegistry, TracksEnvsAndExpiresSilentClients) {
   EXPECT_TRUE(r.remove(2).name.empty());
 }
 
+TEST(ClientRegistry, ForgivenPauseDoesNotCountAsSilence) {
+  ClientRegistry r;
+  r.add(1, "paused with its server");
+  r.add(2, "another");
+  std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  r.forgive(std::chrono::milliseconds(-5000));  // a negative pause changes nothing
+  r.forgive(std::chrono::milliseconds(0));
+  EXPECT_EQ(r.expire(std::chrono::milliseconds(80)).size(), 2u) << "100 ms silent against an 80 ms lease";
+  r.add(1, "paused with its server");
+  r.add(2, "another");
+  std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  r.forgive(std::chrono::milliseconds(100));  // the server was stopped for all of it
+  EXPECT_TRUE(r.expire(std::chrono::milliseconds(80)).empty());
+  std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  auto gone = r.expire(std::chrono::milliseconds(80));
+  EXPECT_EQ(gone.size(), 2u) << "forgiving a pause is not a lasting lease";
+}
+
 }  // namespace
 }  // namespace langground::service
