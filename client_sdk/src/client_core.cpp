@@ -1,4 +1,5 @@
 #include "client_sdk/src/client_core.h"
+#include "client_sdk/src/running_time_wait.h"
 
 #include <algorithm>
 
@@ -373,7 +374,7 @@ void ClientCore::send_oneway(wire::Request& req, uint64_t server_id) {
 void ClientCore::wait(Call& call, const std::string& what_base, std::chrono::milliseconds timeout,
                       uint64_t env_id) {
   std::unique_lock<std::mutex> lock(mutex_);
-  const bool ok = call.cv.wait_for(lock, timeout, [&] { return call.done; });
+  const bool ok = wait_running_time(call.cv, lock, timeout, [&] { return call.done; });
   calls_.erase(std::remove(calls_.begin(), calls_.end(), &call), calls_.end());
   // Failure paths only assemble message text.
   auto what = [&] {

@@ -1,14 +1,17 @@
 # End-to-end tests: a real langground-server process driven through the client SDK.
 add_executable(langground-test-child-client child_client.cpp)
 target_link_libraries(langground-test-child-client PRIVATE langground_client)
+add_executable(langground-test-embedded-stepper embedded_stepper.cpp)
+target_link_libraries(langground-test-embedded-stepper PRIVATE langground_client)
 
 add_executable(integration_tests server_integration_test.cpp)
 target_include_directories(integration_tests PRIVATE ${PROJECT_SOURCE_DIR})
 target_compile_definitions(integration_tests PRIVATE
   LANGGROUND_SERVER_PATH="$<TARGET_FILE:langground-server>"
-  LANGGROUND_CHILD_CLIENT_PATH="$<TARGET_FILE:langground-test-child-client>")
+  LANGGROUND_CHILD_CLIENT_PATH="$<TARGET_FILE:langground-test-child-client>"
+  LANGGROUND_EMBEDDED_STEPPER_PATH="$<TARGET_FILE:langground-test-embedded-stepper>")
 target_link_libraries(integration_tests PRIVATE langground_client langground_service GTest::gtest_main)
-add_dependencies(integration_tests langground-server langground-test-child-client)
+add_dependencies(integration_tests langground-server langground-test-child-client langground-test-embedded-stepper)
 gtest_discover_tests(integration_tests DISCOVERY_TIMEOUT 30
   PROPERTIES TIMEOUT 120 ENVIRONMENT "SKIP_DEFAULT_XML_FILE=1")
 

@@ -365,6 +365,43 @@ TEST(ServerIntegration, StoppedAndContinuedServerKeepsItsClientsEnvs) {
   EXPECT_NE(server.log().find("pause; client leases extended"), std::string::npos) << server.log();
 }
 
+TEST(ServerIntegration, StoppedAndContinuedTrainerWithEmbeddedServerGoesOn) {
+  // The whole process stopped mid-stepping for longer than both its lease (400 ms) and its
+  // request timeout (500 ms): on SIGCONT neither side may count the pause as silence.
+  int out[2];
+  ASSERT_EQ(pipe(out), 0);
+  const pid_t child = fork();
+  ASSERT_GE(child, 0);
+  if (child == 0) {
+    dup2(out[1], STDOUT_FILENO);
+    close(out[0]);
+    close(out[1]);
+    const std::string d = std::to_string(private_domain());
+    execl(LANGGROUND_EMBEDDED_STEPPER_PATH, LANGGROUND_EMBEDDED_STEPPER_PATH, d.c_str(), "4",
+          static_cast<char*>(nullptr));
+    _exit(127);
+  }
+  close(out[1]);
+  std::string output;
+  char buf[256];
+  while (output.find("READY") == std::string::npos) {
+    const ssize_t n = read(out[0], buf, sizeof buf);
+    if (n <= 0) break;
+    output.append(buf, static_cast<size_t>(n));
+  }
+  ASSERT_NE(output.find("READY"), std::string::npos) << output;
+  std::this_thread::sleep_for(300ms);
+  ASSERT_EQ(kill(child, SIGSTOP), 0);
+  std::this_thread::sleep_for(1500ms);
+  ASSERT_EQ(kill(child, SIGCONT), 0);
+  for (ssize_t n; (n = read(out[0], buf, sizeof buf)) > 0;) output.append(buf, static_cast<size_t>(n));
+  close(out[0]);
+  int status = 0;
+  ASSERT_EQ(waitpid(child, &status, 0), child);
+  EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << output;
+  EXPECT_NE(output.find("STEPS"), std::string::npos) << output;
+}
+
 TEST(ServerIntegration, ShutdownLeavesNothingInDevShm) {
   const int domain = private_domain();
   auto server = std::make_unique<ServerProcess>(kServer, domain, std::vector<std::string>{"--status-ms", "200"});
