@@ -6,7 +6,9 @@
 #include <atomic>
 #include <chrono>
 #include <random>
+#include <string>
 #include <thread>
+#include <vector>
 
 #include <gtest/gtest.h>
 
@@ -307,26 +309,37 @@ std::vector<std::string> owned_shm_files(pid_t pid) {
   return owned;
 }
 
+// Starts argv[0] with its stdout on a pipe whose read end lands in *read_fd; -1 if it could not.
+pid_t spawn_piped(const std::vector<std::string>& argv, int* read_fd) {
+  int fds[2];
+  if (pipe(fds) != 0) return -1;
+  std::vector<char*> args;
+  for (const std::string& a : argv) args.push_back(const_cast<char*>(a.c_str()));
+  args.push_back(nullptr);
+  const pid_t child = fork();
+  if (child == 0) {
+    dup2(fds[1], STDOUT_FILENO);
+    close(fds[0]);
+    close(fds[1]);
+    execv(args[0], args.data());
+    _exit(127);
+  }
+  close(fds[1]);
+  if (child < 0) close(fds[0]);
+  else *read_fd = fds[0];
+  return child;
+}
+
 TEST(ServerIntegration, KilledClientHasItsEnvsReclaimed) {
   const int domain = private_domain();
   ServerProcess server(kServer, domain, {"--status-ms", "100", "--lease-ms", "1500"});
-  int out[2];
-  ASSERT_EQ(pipe(out), 0);
-  const pid_t child = fork();
+  int out = -1;
+  const pid_t child = spawn_piped(
+      {LANGGROUND_CHILD_CLIENT_PATH, std::to_string(domain), std::to_string(server.id()), "3"}, &out);
   ASSERT_GE(child, 0);
-  if (child == 0) {
-    dup2(out[1], STDOUT_FILENO);
-    close(out[0]);
-    close(out[1]);
-    const std::string d = std::to_string(domain), s = std::to_string(server.id());
-    execl(LANGGROUND_CHILD_CLIENT_PATH, LANGGROUND_CHILD_CLIENT_PATH, d.c_str(), s.c_str(), "3",
-          static_cast<char*>(nullptr));
-    _exit(127);
-  }
-  close(out[1]);
   char buf[16] = {0};
-  ASSERT_GT(read(out[0], buf, 5), 0);
-  close(out[0]);
+  ASSERT_GT(read(out, buf, 5), 0);
+  close(out);
   ASSERT_EQ(std::string(buf, 5), "READY");
 
   Client observer(client_options(domain, "observer"));
@@ -368,24 +381,13 @@ TEST(ServerIntegration, StoppedAndContinuedServerKeepsItsClientsEnvs) {
 TEST(ServerIntegration, StoppedAndContinuedTrainerWithEmbeddedServerGoesOn) {
   // The whole process stopped mid-stepping for longer than both its lease (400 ms) and its
   // request timeout (500 ms): on SIGCONT neither side may count the pause as silence.
-  int out[2];
-  ASSERT_EQ(pipe(out), 0);
-  const pid_t child = fork();
+  int out = -1;
+  const pid_t child = spawn_piped({LANGGROUND_EMBEDDED_STEPPER_PATH, std::to_string(private_domain()), "4"}, &out);
   ASSERT_GE(child, 0);
-  if (child == 0) {
-    dup2(out[1], STDOUT_FILENO);
-    close(out[0]);
-    close(out[1]);
-    const std::string d = std::to_string(private_domain());
-    execl(LANGGROUND_EMBEDDED_STEPPER_PATH, LANGGROUND_EMBEDDED_STEPPER_PATH, d.c_str(), "4",
-          static_cast<char*>(nullptr));
-    _exit(127);
-  }
-  close(out[1]);
   std::string output;
   char buf[256];
   while (output.find("READY") == std::string::npos) {
-    const ssize_t n = read(out[0], buf, sizeof buf);
+    const ssize_t n = read(out, buf, sizeof buf);
     if (n <= 0) break;
     output.append(buf, static_cast<size_t>(n));
   }
@@ -394,8 +396,8 @@ TEST(ServerIntegration, StoppedAndContinuedTrainerWithEmbeddedServerGoesOn) {
   ASSERT_EQ(kill(child, SIGSTOP), 0);
   std::this_thread::sleep_for(1500ms);
   ASSERT_EQ(kill(child, SIGCONT), 0);
-  for (ssize_t n; (n = read(out[0], buf, sizeof buf)) > 0;) output.append(buf, static_cast<size_t>(n));
-  close(out[0]);
+  for (ssize_t n; (n = read(out, buf, sizeof buf)) > 0;) output.append(buf, static_cast<size_t>(n));
+  close(out);
   int status = 0;
   ASSERT_EQ(waitpid(child, &status, 0), child);
   EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << output;
