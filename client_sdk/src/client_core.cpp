@@ -1,5 +1,4 @@
 #include "client_sdk/src/client_core.h"
-#include "client_sdk/src/running_time_wait.h"
 
 #include <algorithm>
 
@@ -12,6 +11,7 @@
 #include <fastdds/dds/topic/ContentFilteredTopic.hpp>
 #include <fastdds/dds/topic/Topic.hpp>
 
+#include "client_sdk/src/running_time_wait.h"
 #include "server/service/dds_participant.h"
 #include "server/service/id_filter.h"
 #include "server/service/identity.h"
