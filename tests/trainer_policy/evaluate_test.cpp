@@ -35,6 +35,55 @@ TEST(Evaluate, CountsEveryEpisodeExactly) {
   EXPECT_LE(envs.steps(), 500 / 7 + 1);
 }
 
+// Wrong "go forward" steps run out of time instead of touching an object.
+class TimeoutOnWrongForward : public testing::ScriptedEnvBatch {
+ public:
+  using ScriptedEnvBatch::ScriptedEnvBatch;
+  const std::vector<StepResult>& step(const std::vector<int>& actions) override {
+    out_ = ScriptedEnvBatch::step(actions);
+    for (size_t e = 0; e < out_.size(); ++e)
+      if (actions[e] == 2 && !out_[e].info.success) out_[e].terminated = false, out_[e].truncated = true;
+    return out_;
+  }
+
+ private:
+  std::vector<StepResult> out_;
+};
+
+TEST(Evaluate, SplitsFailuresIntoWrongObjectAndTimeouts) {
+  TimeoutOnWrongForward envs(5, 8);
+  // Even envs always "go forward", odd ones always "turn right".
+  auto choose = [](const std::vector<StepResult>&, std::vector<int>& actions) {
+    for (size_t e = 0; e < actions.size(); ++e) actions[e] = e % 2 ? 1 : 2;
+  };
+  EvalResult r = run_episodes(envs, 300, 3, choose);
+  EXPECT_EQ(r.successes + r.wrong_object + r.timeouts, r.episodes);
+  EXPECT_GT(r.timeouts, 0);
+  EXPECT_GT(r.wrong_object, 0);
+  int timeouts = 0, wrong = 0;
+  for (const auto& [text, s] : r.per_instruction) {
+    EXPECT_EQ(s.successes + s.wrong_object + s.timeouts, s.episodes) << text;
+    timeouts += s.timeouts;
+    wrong += s.wrong_object;
+    // "go forward": right or (turning right) wrong, never late; "turn right": right or (going
+    // forward) late, never wrong; "turn left": never right.
+    if (text == "go forward") {
+      EXPECT_EQ(s.timeouts, 0);
+    }
+    if (text == "turn right") {
+      EXPECT_EQ(s.wrong_object, 0);
+    }
+    if (text == "turn left") {
+      EXPECT_EQ(s.successes, 0);
+    }
+  }
+  EXPECT_EQ(timeouts, r.timeouts);
+  EXPECT_EQ(wrong, r.wrong_object);
+  const std::string json = r.to_json();
+  EXPECT_NE(json.find("\"timeouts\": " + std::to_string(r.timeouts)), std::string::npos) << json;
+  EXPECT_NE(json.find("\"wrong_object\": " + std::to_string(r.wrong_object)), std::string::npos) << json;
+}
+
 TEST(Evaluate, WilsonIntervalMatchesKnownValues) {
   double lo, hi;
   wilson_interval(50, 100, &lo, &hi);

@@ -31,8 +31,10 @@ std::string EvalResult::to_json() const {
   nlohmann::json per = nlohmann::json::object();
   for (const auto& [text, s] : per_instruction)
     per[text] = {{"episodes", s.episodes}, {"successes", s.successes},
+                 {"wrong_object", s.wrong_object}, {"timeouts", s.timeouts},
                  {"accuracy", s.episodes ? static_cast<double>(s.successes) / s.episodes : 0.0}};
-  return nlohmann::json{{"episodes", episodes}, {"successes", successes}, {"accuracy", accuracy},
+  return nlohmann::json{{"episodes", episodes}, {"successes", successes}, {"wrong_object", wrong_object},
+                        {"timeouts", timeouts}, {"accuracy", accuracy},
                         {"ci95", {ci_low, ci_high}}, {"mean_reward", mean_reward},
                         {"mean_steps", mean_steps}, {"per_instruction", per}}
       .dump(1);
@@ -66,10 +68,15 @@ EvalResult run_episodes(EnvBatch& envs, int episodes, uint64_t seed, const Actio
       ++length[e];
       if (!s.done()) continue;
       InstructionScore& score = r.per_instruction[instructions[e]];
+      const bool wrong = s.terminated && !s.info.success, timeout = !s.terminated;
       ++score.episodes;
       score.successes += s.info.success;
+      score.wrong_object += wrong;
+      score.timeouts += timeout;
       ++r.episodes;
       r.successes += s.info.success;
+      r.wrong_object += wrong;
+      r.timeouts += timeout;
       reward_sum += ret[e];
       step_sum += length[e];
       ret[e] = 0;

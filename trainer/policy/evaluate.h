@@ -17,12 +17,15 @@ class Encoder;
 class PolicyNet;
 class Vocabulary;
 
+// Every episode ends one of three ways: the correct object (a success), another object
+// (`wrong_object`), or the step limit (`timeouts`); the split says whether a policy confuses the
+// objects or fails to reach any.
 struct InstructionScore {
-  int episodes = 0, successes = 0;
+  int episodes = 0, successes = 0, wrong_object = 0, timeouts = 0;
 };
 
 struct EvalResult {
-  int episodes = 0, successes = 0;
+  int episodes = 0, successes = 0, wrong_object = 0, timeouts = 0;
   double accuracy = 0, ci_low = 0, ci_high = 0;
   double mean_reward = 0, mean_steps = 0;
   std::map<std::string, InstructionScore> per_instruction;

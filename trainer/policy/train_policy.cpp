@@ -145,7 +145,8 @@ std::string describe(const EvalResult& r, const std::string& title, int lines) {
   std::ostringstream m;
   m << title << ": accuracy " << fixed3(r.accuracy) << " [95% CI " << fixed3(r.ci_low) << ", "
     << fixed3(r.ci_high) << "] over " << r.episodes << " episodes, mean reward " << fixed3(r.mean_reward)
-    << ", mean length " << fixed3(r.mean_steps) << " steps\n";
+    << ", mean length " << fixed3(r.mean_steps) << " steps; failures: " << r.wrong_object
+    << " wrong object, " << r.timeouts << " out of time\n";
   std::vector<std::pair<double, std::string>> worst;
   for (const auto& [text, s] : r.per_instruction)
     worst.push_back({static_cast<double>(s.successes) / std::max(1, s.episodes), text});
