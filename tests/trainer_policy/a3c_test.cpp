@@ -129,6 +129,44 @@ TEST(A3C, ResumeTrainsAtThisRunsLearningRate) {
   std::system(("rm -rf " + dir).c_str());
 }
 
+// A warm start takes the weights and nothing else: the new run counts its own steps and updates.
+TEST(A3C, WarmStartCopiesWeightsWithFreshCounters) {
+  const std::string from_dir = temp_dir(), to_dir = temp_dir();
+  {
+    A3CTrainer first(small_config(5, from_dir), fresh_bundle(8), nullptr);
+    first.train(scripted_envs());
+  }
+  const PolicyBundle trained = load_policy_checkpoint(from_dir + "/policy.pt");
+  PolicyBundle b = fresh_bundle(9);
+  EXPECT_EQ(warm_start_policy(b, from_dir + "/policy.pt"), trained.counters.env_steps);
+  auto pa = trained.net->parameters(), pb = b.net->parameters();
+  ASSERT_EQ(pa.size(), pb.size());
+  for (size_t i = 0; i < pa.size(); ++i) EXPECT_TRUE(torch::equal(pa[i], pb[i])) << "parameter " << i;
+  EXPECT_EQ(b.counters.env_steps, 0);
+
+  A3CTrainer second(small_config(3, to_dir), b, nullptr);
+  EXPECT_EQ(second.train(scripted_envs()).updates, 3);  // not 5 + 3
+
+  PolicyBundle other = fresh_bundle(9);
+  PolicyConfig pc = other.net->config();
+  pc.hidden = 32;
+  other.net = make_policy(pc);
+  try {
+    warm_start_policy(other, from_dir + "/policy.pt");
+    FAIL() << "a policy of another shape was accepted";
+  } catch (const std::invalid_argument& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find(from_dir), std::string::npos) << what;
+    EXPECT_NE(what.find("\"hidden\":32"), std::string::npos) << what;
+  }
+  PolicyBundle renamed = fresh_bundle(9);
+  std::vector<std::string> words = renamed.vocab.words();
+  words.back() = "zebra";
+  renamed.vocab = Vocabulary::from_words(words);
+  EXPECT_THROW(warm_start_policy(renamed, from_dir + "/policy.pt"), std::invalid_argument);
+  std::system(("rm -rf " + from_dir + " " + to_dir).c_str());
+}
+
 // An interrupt stops every worker after its current update; the checkpoint then holds exactly the
 // updates that were applied, and rerunning finishes the run.
 TEST(A3C, InterruptStopsEarlyWithACheckpointThatResumes) {

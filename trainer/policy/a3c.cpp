@@ -160,6 +160,18 @@ struct EpisodeRecord {
 
 PolicyBundle load_policy_checkpoint(const std::string& path) { return load_archive(path).bundle; }
 
+int64_t warm_start_policy(PolicyBundle& bundle, const std::string& path) {
+  const PolicyBundle from = load_policy_checkpoint(path);
+  const std::string ours = bundle.net->config().to_json(), theirs = from.net->config().to_json();
+  if (ours != theirs)
+    throw std::invalid_argument("warm start from '" + path + "': it holds the policy " + theirs + ", this run builds " + ours);
+  if (from.vocab.words() != bundle.vocab.words())
+    throw std::invalid_argument("warm start from '" + path + "': its vocabulary (" + std::to_string(from.vocab.size()) +
+                                " tokens) is not this run's (" + std::to_string(bundle.vocab.size()) + " tokens)");
+  copy_parameters(*bundle.net, *from.net);
+  return from.counters.env_steps;
+}
+
 struct A3CTrainer::Impl {
   A3CConfig cfg;
   PolicyBundle bundle;

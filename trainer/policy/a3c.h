@@ -74,6 +74,12 @@ struct PolicyBundle {
 // a missing or damaged file.
 PolicyBundle load_policy_checkpoint(const std::string& path);
 
+// Warm start: copies the weights of the policy in `path` into `bundle` (counters and optimizer
+// stay fresh), e.g. to carry a trained policy over to a further-trained encoder of the same
+// shape. Returns the env steps that policy had trained for. Throws std::invalid_argument naming
+// both sides when its architecture or vocabulary differs from `bundle`'s.
+int64_t warm_start_policy(PolicyBundle& bundle, const std::string& path);
+
 using EnvBatchFactory = std::function<std::unique_ptr<EnvBatch>(int worker)>;
 
 class A3CTrainer {

@@ -31,6 +31,7 @@ int cmd_train_policy(int argc, char** argv) {
       .flag("label", "TEXT", "name in the results table (default: from the encoder)", "")
       .flag("scenario", "NAME", "server scenario", "benchmark")
       .flag("scenario-file", "FILE", "scenario JSON whose train instructions give the vocabulary", "")
+      .flag("init-policy", "CKPT", "start from this policy.pt's weights (fresh optimizer and step counters)", "")
       .flag("log-every", "SECONDS", "progress line and CSV row interval", "5");
   add_connection_flags(args);
   if (!args.parse(argc, argv)) return 0;
@@ -55,6 +56,7 @@ int cmd_train_policy(int argc, char** argv) {
   o.label = args.str("label");
   o.scenario = args.str("scenario");
   o.scenario_file = args.str("scenario-file");
+  o.init_policy = args.str("init-policy");
   o.log_every_s = args.number("log-every");
   auto client = connect(connection_options(args));
   o.interrupt = &install_interrupt_flag();

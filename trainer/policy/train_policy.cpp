@@ -62,6 +62,12 @@ bool train_policy(Client& client, const TrainPolicyOptions& o) {
     bundle.encoder_checkpoint = o.encoder_checkpoint;
   }
   bundle.net = make_policy(pc);
+  int64_t init_steps = 0;
+  if (!o.init_policy.empty()) {
+    init_steps = warm_start_policy(bundle, o.init_policy);  // a resume below overrides these weights
+    std::printf("train-policy: weights from %s (trained %lld env steps); fresh optimizer and counters\n",
+                o.init_policy.c_str(), static_cast<long long>(init_steps));
+  }
   A3CConfig cfg;
   cfg.workers = o.workers;
   cfg.envs_per_worker = o.envs_per_worker;
@@ -90,6 +96,7 @@ bool train_policy(Client& client, const TrainPolicyOptions& o) {
   // The run's description, read back by eval and report.
   nlohmann::json run = {{"label", label}, {"encoder", o.encoder}, {"encoder_checkpoint", o.encoder_checkpoint},
                         {"difficulty", o.difficulty}, {"scenario", o.scenario}, {"seed", o.seed},
+                        {"init_policy", o.init_policy}, {"init_policy_env_steps", init_steps},
                         {"env_steps", c.env_steps}, {"episodes", c.episodes}, {"wall_seconds", c.wall_seconds},
                         {"steps_per_second", c.env_steps / std::max(1e-9, c.wall_seconds)}};
   sim::write_file_atomically(o.out_dir + "/run.json", run.dump(1) + "\n");
