@@ -79,6 +79,53 @@ TEST(PolicyNet, Bf16ConvStackTracksFloat32) {
   }
 }
 
+// A training rollout (begin_rollout .. finish_backward) forms the 8704 -> 256 layer's gradient in
+// one product over all steps: it must equal what plain autograd sums step by step.
+TEST(PolicyNet, ConvRolloutGradientsEqualPlainAutograd) {
+  torch::manual_seed(5);
+  auto plain = make_policy(config("conv"));
+  auto rollout = make_policy(config("conv"));
+  copy_parameters(*rollout, *plain);
+  const int64_t steps = 3, batch = 2;
+  auto frames = torch::rand({steps, batch, 3, 168, 300});
+  auto tokens = torch::tensor({{1, 2}, {3, 0}}, torch::kInt64);
+  auto lengths = torch::tensor({2, 1}, torch::kInt64);
+  auto run = [&](PolicyNet& net, bool as_rollout) {
+    net.zero_grad();
+    auto ins = net.embed_instructions(tokens, lengths);
+    RecurrentState s = net.initial_state(batch);
+    if (as_rollout) net.begin_rollout(steps, batch);
+    at::Tensor loss = torch::zeros({});
+    for (int64_t t = 0; t < steps; ++t) {
+      auto out = net.step(frames[t], ins, torch::full({batch}, t, torch::kInt64), s);
+      loss = loss + out.value.pow(2).sum() + out.logits.pow(2).sum() * (t + 1);
+      s = out.next;
+    }
+    loss.backward();
+    if (as_rollout) net.finish_backward();
+    return loss.item<double>();
+  };
+  EXPECT_NEAR(run(*plain, false), run(*rollout, true), 1e-4);
+  auto pa = plain->named_parameters(), pb = rollout->named_parameters();
+  for (const auto& name : {"fuse.weight", "fuse.bias", "conv1.weight", "lstm.weight_ih", "gate.weight"}) {
+    at::Tensor ga = pa[name].grad(), gb = pb[name].grad();
+    ASSERT_TRUE(ga.defined() && gb.defined()) << name;
+    EXPECT_GT(ga.abs().max().item<double>(), 0.0) << name;
+    EXPECT_TRUE(torch::allclose(ga, gb, 1e-3, 1e-6)) << name << ": max diff " << (ga - gb).abs().max().item<double>();
+  }
+  // One grad-mode step more than the rollout was begun for is refused with the counts.
+  rollout->begin_rollout(1, batch);
+  auto ins = rollout->embed_instructions(tokens, lengths);
+  RecurrentState s = rollout->step(frames[0], ins, torch::zeros({batch}, torch::kInt64),
+                                   rollout->initial_state(batch)).next;
+  try {
+    rollout->step(frames[1], ins, torch::ones({batch}, torch::kInt64), s);
+    FAIL() << "a second step of a 1-step rollout was accepted";
+  } catch (const std::logic_error& e) {
+    EXPECT_NE(std::string(e.what()).find("step 2 of a rollout begun for 1"), std::string::npos) << e.what();
+  }
+}
+
 TEST(PolicyNet, InstructionEmbeddingIgnoresPadding) {
   auto net = make_policy(config("vae"));
   auto a = net->embed_instructions(torch::tensor({{3, 4, 0, 0}}, torch::kInt64), torch::tensor({2}, torch::kInt64));

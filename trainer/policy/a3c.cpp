@@ -291,6 +291,7 @@ void A3CTrainer::Impl::run_worker(int w, EnvBatch& envs) {
     // Each observation is encoded once: the features of the step's result serve the next step
     // (or the bootstrap) too.
     at::Tensor feats = policy_features(*obs, encoder.get());
+    local->begin_rollout(T, E);
     for (int t = 0; t < T; ++t) {
       if (ins_all.size(0) < table.size()) ins_all = local->embed_instructions(table.tokens(), table.lengths());
       PolicyStep out = local->step(feats, ins_all.index_select(0, ids), steps, state);
@@ -342,6 +343,7 @@ void A3CTrainer::Impl::run_worker(int w, EnvBatch& envs) {
     at::Tensor value_loss = 0.5 * (R - V).pow(2).sum();
     at::Tensor loss = (policy_loss + cfg.value_coef * value_loss) / static_cast<double>(E);
     loss.backward();
+    local->finish_backward();
     torch::nn::utils::clip_grad_norm_(local_params, cfg.grad_clip);
     state = {state.h.detach(), state.c.detach()};  // truncated backpropagation through time
 

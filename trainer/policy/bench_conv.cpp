@@ -60,7 +60,9 @@ double rollout_steps_per_s(bool bf16, const BenchConvOptions& o, at::Generator& 
   c.conv_precision = kPrecision[bf16];
   std::shared_ptr<PolicyNet> net = make_policy(c);
   const int64_t steps = 20, b = o.batch;
-  const at::Tensor frames = torch::rand({b, 3, o.frame_height, o.frame_width}, gen);
+  // Channels-last, as policy_features() hands the frames over.
+  const at::Tensor frames =
+      torch::rand({b, 3, o.frame_height, o.frame_width}, gen).contiguous(at::MemoryFormat::ChannelsLast);
   const at::Tensor tokens = torch::randint(1, c.vocab_size, {b, 5}, gen, torch::kInt64);
   const at::Tensor lengths = torch::full({b}, 5, torch::kInt64);
   const at::Tensor time_index = torch::zeros({b}, torch::kInt64);
@@ -68,6 +70,7 @@ double rollout_steps_per_s(bool bf16, const BenchConvOptions& o, at::Generator& 
     const at::Tensor instruction = net->embed_instructions(tokens, lengths);
     RecurrentState state = net->initial_state(b);
     at::Tensor loss = torch::zeros({});
+    net->begin_rollout(steps, b);
     for (int64_t t = 0; t < steps; ++t) {
       PolicyStep out = net->step(frames, instruction, time_index, state);
       loss = loss + out.logits.sum() + out.value.sum();
@@ -75,6 +78,7 @@ double rollout_steps_per_s(bool bf16, const BenchConvOptions& o, at::Generator& 
     }
     net->zero_grad();
     loss.backward();
+    net->finish_backward();
   });
   return steps * b / s;
 }

@@ -33,7 +33,10 @@ at::Tensor InstructionTable::lengths() const {
   return out;
 }
 
-at::Tensor frames_to_tensor(const std::vector<StepResult>& batch) {
+namespace {
+
+// uint8 [B, H, W, 3]: the frames as they arrive (RGB, HWC).
+at::Tensor frames_hwc(const std::vector<StepResult>& batch) {
   if (batch.empty()) throw std::invalid_argument("frames_to_tensor: empty batch");
   const int w = batch[0].observation.width, h = batch[0].observation.height;
   auto hwc = torch::empty({static_cast<int64_t>(batch.size()), h, w, 3}, torch::kUInt8);
@@ -47,16 +50,23 @@ at::Tensor frames_to_tensor(const std::vector<StepResult>& batch) {
                                   ", expected " + std::to_string(w) + "x" + std::to_string(h));
     std::memcpy(dst + i * frame_bytes, o.rgb.data(), frame_bytes);
   }
-  return hwc.permute({0, 3, 1, 2}).contiguous();
+  return hwc;
+}
+
+}  // namespace
+
+at::Tensor frames_to_tensor(const std::vector<StepResult>& batch) {
+  return frames_hwc(batch).permute({0, 3, 1, 2}).contiguous();
 }
 
 at::Tensor policy_features(const std::vector<StepResult>& batch, const Encoder* encoder) {
   torch::NoGradGuard no_grad;
-  at::Tensor frames = frames_to_tensor(batch);
   // The encoder runs in inference mode; its output is copied into an ordinary tensor so that the
   // policy's autograd graph may save it.
-  if (encoder) return encoder->encode(frames).clone();
-  return frames.to(torch::kFloat32).div_(255.0);
+  if (encoder) return encoder->encode(frames_to_tensor(batch)).clone();
+  // HWC is NCHW stored channels-last; `to` keeps those strides, so no transpose is made here (the
+  // bf16 conv layers take channels-last as it is).
+  return frames_hwc(batch).permute({0, 3, 1, 2}).to(torch::kFloat32).div_(255.0);
 }
 
 }  // namespace langground::trainer

@@ -38,7 +38,8 @@ class InstructionTable {
 at::Tensor frames_to_tensor(const std::vector<StepResult>& batch);
 
 // What the policy consumes for the batch: the frozen encoder's latent means (draw / vae) or the
-// frames scaled to [0, 1] (conv). `encoder` may be null for conv.
+// frames scaled to [0, 1] (conv: float [B, 3, H, W] stored channels-last). `encoder` may be null
+// for conv.
 at::Tensor policy_features(const std::vector<StepResult>& batch, const Encoder* encoder);
 
 }  // namespace langground::trainer

@@ -5,6 +5,7 @@
 #include <torch/torch.h>
 
 #include "trainer/policy/conv_stack_spec.h"
+#include "trainer/step_linear.h"
 
 namespace langground::trainer {
 
@@ -141,7 +142,9 @@ class ConvGatedPolicy : public PolicyNet {
         time_(register_module("time", nn::Embedding(c.max_steps + 1, 32))) {
     const int64_t flat = kA3CGAConvStack[2].out_channels * a3cga_conv_output_size(c.frame_height) *
                          a3cga_conv_output_size(c.frame_width);
-    fuse_ = register_module("fuse", nn::Linear(flat, c.hidden));  // 8704 at 300x168
+    // 8704 -> 256 at 300x168: its 8.9 MB weight is the policy's largest, so its gradient is formed
+    // once per rollout (StepLinear) rather than summed step by step; same init as nn::Linear.
+    fuse_ = register_module("fuse", std::make_shared<StepLinear>(flat, c.hidden, 1.0 / std::sqrt(double(flat))));
     lstm_ = register_module("lstm", nn::LSTMCell(c.hidden, c.hidden));
     heads_.actor = register_module("actor", nn::Linear(c.hidden + 32, c.num_actions));
     heads_.critic = register_module("critic", nn::Linear(c.hidden + 32, 1));
@@ -155,26 +158,46 @@ class ConvGatedPolicy : public PolicyNet {
                   const RecurrentState& s) override {
     auto x = conv_stack(frames);                                           // [B, 64, 8, 17]
     x = x * torch::sigmoid(gate_->forward(instruction)).unsqueeze(2).unsqueeze(3);
-    x = torch::relu(fuse_->forward(x.flatten(1)));
+    x = torch::relu(fuse(x.flatten(1)));
     auto hc = lstm_->forward(x, std::make_tuple(s.h, s.c));
     auto h = std::get<0>(hc);
     auto t = time_->forward(time_index.clamp(0, config_.max_steps));
     auto ht = torch::cat({h, t}, 1);
     return {heads_.actor->forward(ht), heads_.critic->forward(ht).squeeze(1), {h, std::get<1>(hc)}};
   }
+  void begin_rollout(int64_t steps, int64_t batch) override {
+    fuse_->begin(steps, batch, fuse_->weight.options());
+    rollout_steps_ = steps;
+    rollout_step_ = 0;
+  }
+  void finish_backward() override {
+    fuse_->finish_backward();
+    rollout_step_ = -1;
+  }
 
  private:
+  at::Tensor fuse(const at::Tensor& x) {
+    if (!at::GradMode::is_enabled()) return fuse_->linear(x);
+    if (rollout_step_ < 0) return torch::linear(x, fuse_->weight, fuse_->bias);
+    if (rollout_step_ >= rollout_steps_)
+      throw std::logic_error("conv policy: grad-mode step " + std::to_string(rollout_step_ + 1) +
+                             " of a rollout begun for " + std::to_string(rollout_steps_) + " steps");
+    return fuse_->forward({x}, rollout_step_++);
+  }
   at::Tensor conv_stack(const at::Tensor& frames) {
+    // ReLU in place: a conv's backward needs its input, not its output, so the activation is not
+    // written twice (conv1's output is 6.2 MB per 8 frames in bf16, the rollout keeps 20 of them).
     if (config_.conv_precision == "fp32") {
-      auto x = torch::relu(conv1_->forward(frames));
-      x = torch::relu(conv2_->forward(x));
-      return torch::relu(conv3_->forward(x));
+      auto x = conv1_->forward(frames.contiguous()).relu_();  // fp32 as measured: NCHW
+      x = conv2_->forward(x).relu_();
+      return conv3_->forward(x).relu_();
     }
     // bf16: the casts of the float32 weights are part of the graph, so their gradients arrive in
     // float32; channels-last is the layout oneDNN's bf16 kernels run fastest on (~15% here).
     auto layer = [](nn::Conv2d& conv, const at::Tensor& x) {
-      return torch::relu(torch::conv2d(x, conv->weight.to(torch::kBFloat16), conv->bias.to(torch::kBFloat16),
-                                       conv->options.stride()));
+      return torch::conv2d(x, conv->weight.to(torch::kBFloat16), conv->bias.to(torch::kBFloat16),
+                           conv->options.stride())
+          .relu_();
     };
     auto x = frames.to(torch::kBFloat16).contiguous(at::MemoryFormat::ChannelsLast);
     x = layer(conv3_, layer(conv2_, layer(conv1_, x)));
@@ -185,9 +208,10 @@ class ConvGatedPolicy : public PolicyNet {
   nn::Conv2d conv1_, conv2_, conv3_;
   nn::Linear gate_;
   nn::Embedding time_;
-  nn::Linear fuse_{nullptr};
+  std::shared_ptr<StepLinear> fuse_;
   nn::LSTMCell lstm_{nullptr};
   Heads heads_;
+  int64_t rollout_steps_ = 0, rollout_step_ = -1;  // rollout_step_ >= 0 between begin_rollout and finish_backward
 };
 
 }  // namespace

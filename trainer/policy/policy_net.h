@@ -53,6 +53,11 @@ class PolicyNet : public torch::nn::Module {
   // time_index: [B] int64 step within the episode.
   virtual PolicyStep step(const at::Tensor& features, const at::Tensor& instruction,
                           const at::Tensor& time_index, const RecurrentState& state) = 0;
+  // Training rollouts: a policy whose big layers form their weight gradients once per rollout
+  // (StepLinear) needs the rollout's shape before its first grad-mode step and finish_backward()
+  // after loss.backward(); without begin_rollout(), step() is plain autograd.
+  virtual void begin_rollout(int64_t /*steps*/, int64_t /*batch*/) {}
+  virtual void finish_backward() {}
   RecurrentState initial_state(int64_t batch) const;
   const PolicyConfig& config() const { return config_; }
 
