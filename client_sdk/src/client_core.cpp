@@ -76,6 +76,7 @@ void take_observation(wire::Observation& o, StepResult& out) {
   out.terminated = o.terminated();
   out.truncated = o.truncated();
   out.info.success = o.success();
+  out.info.reached_slot = o.reached_slot();
   out.info.episode = o.episode();
   const wire::GroundTruth& t = o.truth();
   GroundTruth& g = out.info.truth;

@@ -75,6 +75,7 @@ void clear_observation(wire::Observation& obs) {
   obs.terminated(false);
   obs.truncated(false);
   obs.success(false);
+  obs.reached_slot(-1);
   obs.truth().objects().clear();
 }
 
@@ -690,6 +691,7 @@ bool Server::Impl::step_into(Worker& w, Task& t, wire::Observation& obs) {
   obs.terminated(out.terminated);
   obs.truncated(out.truncated);
   obs.success(out.success);
+  obs.reached_slot(out.reached_slot);
   return true;
 }
 

@@ -180,11 +180,13 @@ StepOutcome Env::step(int action) {
   if (dist_sq(state_.objects[state_.correct_slot]) <= reach_sq) {
     out.reward = s.rewards.correct;
     out.terminated = out.success = true;
+    out.reached_slot = state_.correct_slot;
   } else {
     for (int k = 0; k < static_cast<int>(state_.objects.size()); ++k)
       if (k != state_.correct_slot && dist_sq(state_.objects[k]) <= reach_sq) {
         out.reward = s.rewards.wrong;
         out.terminated = true;
+        out.reached_slot = k;
         break;
       }
   }

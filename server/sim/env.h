@@ -45,6 +45,7 @@ struct StepOutcome {
   bool terminated = false;
   bool truncated = false;
   bool success = false;
+  int reached_slot = -1;  // the object slot this step reached (ends the episode), -1 if none
 };
 
 class Env {

@@ -82,6 +82,7 @@ void expect_same_as_local(uint64_t server, Client& client, uint64_t seed, int w,
       ASSERT_EQ(r.terminated, o.terminated);
       ASSERT_EQ(r.truncated, o.truncated);
       ASSERT_EQ(r.info.success, o.success);
+      ASSERT_EQ(r.info.reached_slot, o.reached_slot);
       ASSERT_EQ(r.observation.step, local.state().step);
       ASSERT_DOUBLE_EQ(r.info.truth.agent_x, local.state().agent.x);
       ASSERT_DOUBLE_EQ(r.info.truth.agent_y, local.state().agent.y);

@@ -209,6 +209,7 @@ TEST(Episode, ReachingTheCorrectObjectPaysOneAndTerminates) {
   EXPECT_TRUE(o.terminated);
   EXPECT_FALSE(o.truncated);
   EXPECT_TRUE(o.success);
+  EXPECT_EQ(o.reached_slot, 2);
   EXPECT_DOUBLE_EQ(o.reward, 1.0);
   EXPECT_LE(steps, 6);
   EXPECT_THROW(env.step(kMoveForward), std::logic_error);
@@ -224,6 +225,7 @@ TEST(Episode, ReachingAWrongObjectCostsAndTerminates) {
   StepOutcome o = walk_into_middle(env, &steps);
   EXPECT_TRUE(o.terminated);
   EXPECT_FALSE(o.success);
+  EXPECT_EQ(o.reached_slot, 2);  // the torch ahead, not the correct slot 0
   EXPECT_DOUBLE_EQ(o.reward, -0.2);
 }
 
@@ -244,6 +246,7 @@ TEST(Episode, StepLimitTruncatesWithTheLivingReward) {
   EXPECT_EQ(steps, 30);
   EXPECT_TRUE(o.truncated);
   EXPECT_FALSE(o.terminated);
+  EXPECT_EQ(o.reached_slot, -1);
   EXPECT_DOUBLE_EQ(o.reward, -0.005);
   EXPECT_EQ(env.state().tic, 150);
 }

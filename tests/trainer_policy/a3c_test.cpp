@@ -2,7 +2,12 @@
 
 #include <atomic>
 #include <chrono>
+#include <cmath>
 #include <cstdlib>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <vector>
 #include <thread>
 #include <torch/torch.h>
 
@@ -95,6 +100,52 @@ TEST(A3C, ResumedRunEqualsAnUninterruptedOne) {
   for (size_t i = 0; i < pa.size(); ++i) EXPECT_TRUE(torch::equal(pa[i], pb[i])) << "parameter " << i;
   EXPECT_EQ(a.counters.env_steps, b.counters.env_steps);
   std::system(("rm -rf " + a_dir + " " + b_dir).c_str());
+}
+
+std::vector<std::string> read_lines(const std::string& path) {
+  std::ifstream in(path);
+  std::vector<std::string> lines;
+  for (std::string line; std::getline(in, line);) lines.push_back(line);
+  return lines;
+}
+
+std::vector<double> csv_fields(const std::string& line) {
+  std::vector<double> v;
+  std::istringstream row(line);
+  for (std::string f; std::getline(row, f, ',');) v.push_back(std::stod(f));
+  return v;
+}
+
+TEST(A3C, TrainLogRecordsThePolicyEntropyAndUpgradesAnOldHeader) {
+  const std::string dir = temp_dir(), log = dir + "/train_log.csv";
+  const std::string old_header = "wall_s,env_steps,updates,episodes,mean_reward,train_accuracy,steps_per_s";
+  const std::string header = old_header + ",policy_entropy";
+  {
+    A3CTrainer first(small_config(5, dir), fresh_bundle(6), nullptr);
+    first.train(scripted_envs());
+  }
+  std::vector<std::string> lines = read_lines(log);
+  ASSERT_GE(lines.size(), 2u);
+  EXPECT_EQ(lines[0], header);
+  const std::vector<double> last = csv_fields(lines.back());
+  ASSERT_EQ(last.size(), 8u) << lines.back();
+  // Three actions and a near-uniform initial policy: the entropy sits just under ln 3.
+  EXPECT_GT(last[7], 0.9);
+  EXPECT_LE(last[7], std::log(3.0) + 1e-6);
+
+  // A log from before the column: rows keep their seven fields, the header gains the name.
+  {
+    std::ofstream out(log, std::ios::trunc);
+    out << old_header << "\n1.00,160,5,160,0.2000,0.3000,160.0\n";
+  }
+  A3CTrainer second(small_config(10, dir), fresh_bundle(7), nullptr);
+  second.train(scripted_envs());
+  lines = read_lines(log);
+  ASSERT_GE(lines.size(), 3u);
+  EXPECT_EQ(lines[0], header);
+  EXPECT_EQ(lines[1], "1.00,160,5,160,0.2000,0.3000,160.0");
+  EXPECT_EQ(csv_fields(lines.back()).size(), 8u) << lines.back();
+  std::system(("rm -rf " + dir).c_str());
 }
 
 TEST(A3C, LinearScheduleAnnealsTheRateToZeroAtTheLastStep) {

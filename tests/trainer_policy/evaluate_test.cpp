@@ -1,5 +1,9 @@
 #include <gtest/gtest.h>
 
+#include <map>
+#include <random>
+#include <string>
+
 #include "scripted_env.h"
 #include "trainer/policy/evaluate.h"
 
@@ -82,6 +86,57 @@ TEST(Evaluate, SplitsFailuresIntoWrongObjectAndTimeouts) {
   const std::string json = r.to_json();
   EXPECT_NE(json.find("\"timeouts\": " + std::to_string(r.timeouts)), std::string::npos) << json;
   EXPECT_NE(json.find("\"wrong_object\": " + std::to_string(r.wrong_object)), std::string::npos) << json;
+}
+
+// One-step episodes over three objects A (x = 0), B (x = 50), C (x = 200); action k reaches slot
+// k. The truth a finished step carries is the next episode's, as with the server's auto-reset.
+class ThreeObjectEnvBatch : public EnvBatch {
+ public:
+  explicit ThreeObjectEnvBatch(size_t n) : results_(n) {}
+  size_t size() const override { return results_.size(); }
+  const std::vector<StepResult>& reset(uint64_t seed) override {
+    rng_.seed(seed);
+    for (auto& r : results_) new_episode(r);
+    return results_;
+  }
+  const std::vector<StepResult>& step(const std::vector<int>& actions) override {
+    for (size_t e = 0; e < results_.size(); ++e) {
+      const bool ok = actions[e] == results_[e].info.truth.correct_slot;
+      new_episode(results_[e]);
+      results_[e].terminated = true;
+      results_[e].info.success = ok;
+      results_[e].info.reached_slot = actions[e];
+    }
+    return results_;
+  }
+
+ private:
+  void new_episode(StepResult& r) {
+    r = StepResult{};
+    r.info.truth.correct_slot = static_cast<int>(rng_() % 3);
+    r.info.truth.objects = {{0, "A", 0, 0}, {1, "B", 50, 0}, {2, "C", 200, 0}};
+    r.observation.instruction = std::string("go to ") + "ABC"[r.info.truth.correct_slot];
+  }
+  std::mt19937_64 rng_;
+  std::vector<StepResult> results_;
+};
+
+TEST(Evaluate, CountsWhatTheWrongObjectEpisodesReached) {
+  ThreeObjectEnvBatch envs(4);
+  auto always_a = [](const std::vector<StepResult>&, std::vector<int>& a) { std::fill(a.begin(), a.end(), 0); };
+  EvalResult r = run_episodes(envs, 400, 9, always_a);
+  const int b = r.per_instruction["go to B"].episodes, c = r.per_instruction["go to C"].episodes;
+  ASSERT_GT(b, 0);
+  ASSERT_GT(c, 0);
+  EXPECT_EQ(r.wrong_object, b + c);
+  EXPECT_EQ(r.successes, r.per_instruction["go to A"].episodes);
+  // A is B's nearest neighbour (50 away) but not C's (B is, 150 against 200).
+  EXPECT_EQ(r.wrong_nearest, b);
+  const std::map<std::pair<std::string, std::string>, int> expected{{{"B", "A"}, b}, {{"C", "A"}, c}};
+  EXPECT_EQ(r.confusions, expected);
+  const std::string json = r.to_json();
+  EXPECT_NE(json.find("\"wrong_nearest\": " + std::to_string(b)), std::string::npos) << json;
+  EXPECT_NE(json.find("\"reached\": \"A\""), std::string::npos) << json;
 }
 
 TEST(Evaluate, WilsonIntervalMatchesKnownValues) {

@@ -13,10 +13,13 @@
 #include <exception>
 #include <fstream>
 #include <mutex>
+#include <sstream>
+#include <string>
 #include <nlohmann/json.hpp>
 #include <thread>
 #include <torch/torch.h>
 
+#include "server/sim/atomic_file.h"
 #include "trainer/encoder.h"
 #include "trainer/policy/gae.h"
 #include "trainer/policy/observation.h"
@@ -151,6 +154,23 @@ LoadedArchive load_archive(const std::string& path) {
   return out;
 }
 
+constexpr const char* kTrainLogHeader =
+    "wall_s,env_steps,updates,episodes,mean_reward,train_accuracy,steps_per_s,policy_entropy";
+
+// A run resumed from a log written before the entropy column existed: name the column in its
+// header (the old rows simply lack the last field) so the file reads as one table.
+void upgrade_log_header(const std::string& path) {
+  std::ifstream in(path);
+  std::string header;
+  if (!in || !std::getline(in, header) || header == kTrainLogHeader ||
+      std::string(kTrainLogHeader).rfind(header, 0) != 0)
+    return;
+  std::ostringstream rest;
+  rest << in.rdbuf();
+  in.close();
+  sim::write_file_atomically(path, std::string(kTrainLogHeader) + "\n" + rest.str());
+}
+
 struct EpisodeRecord {
   double reward;
   bool success;
@@ -184,6 +204,10 @@ struct A3CTrainer::Impl {
   std::vector<int64_t> worker_updates;
   std::deque<EpisodeRecord> recent;  // last kRecent finished episodes
   static constexpr size_t kRecent = 200;
+  // Mean per-step policy entropy (nats) of the updates since the last log row: a policy that
+  // has stopped exploring shows here long before its accuracy stalls.
+  double entropy_sum = 0;
+  int64_t entropy_updates = 0;
   std::chrono::steady_clock::time_point started;
   double wall_before = 0;
   std::exception_ptr failure;
@@ -346,8 +370,11 @@ void A3CTrainer::Impl::run_worker(int w, EnvBatch& envs) {
     local->finish_backward();
     torch::nn::utils::clip_grad_norm_(local_params, cfg.grad_clip);
     state = {state.h.detach(), state.c.detach()};  // truncated backpropagation through time
+    const double mean_entropy = torch::stack(entropies).detach().mean().item<double>();
 
     std::lock_guard<std::mutex> lock(mu);
+    entropy_sum += mean_entropy;
+    ++entropy_updates;
     for (size_t i = 0; i < shared_params.size(); ++i) {
       if (local_params[i].grad().defined()) shared_params[i].mutable_grad().copy_(local_params[i].grad());
       else shared_params[i].mutable_grad().zero_();
@@ -417,8 +444,9 @@ TrainCounters A3CTrainer::train(const EnvBatchFactory& make_envs) {
   std::FILE* log = nullptr;
   if (!cfg.out_dir.empty()) {
     const bool fresh = m.bundle.counters.env_steps == 0;
+    if (!fresh) upgrade_log_header(m.path("train_log.csv"));
     log = std::fopen(m.path("train_log.csv").c_str(), fresh ? "w" : "a");
-    if (log && fresh) std::fprintf(log, "wall_s,env_steps,updates,episodes,mean_reward,train_accuracy,steps_per_s\n");
+    if (log && fresh) std::fprintf(log, "%s\n", kTrainLogHeader);
   }
   std::vector<std::thread> threads;
   for (int w = 0; w < cfg.workers; ++w)
@@ -439,22 +467,27 @@ TrainCounters A3CTrainer::train(const EnvBatchFactory& make_envs) {
     double reward = 0, acc = 0;
     for (const EpisodeRecord& r : m.recent) reward += r.reward, acc += r.success;
     if (!m.recent.empty()) reward /= m.recent.size(), acc /= m.recent.size();
+    const double entropy = m.entropy_updates ? m.entropy_sum / m.entropy_updates : 0.0;
+    m.entropy_sum = 0;
+    m.entropy_updates = 0;
     const double now = m.wall();
     const int64_t steps = m.env_steps.load();
     const double rate = (steps - last_steps) / std::max(1e-9, now - last_wall);
     last_steps = steps;
     last_wall = now;
     if (log) {
-      std::fprintf(log, "%.2f,%lld,%lld,%lld,%.4f,%.4f,%.1f\n", now, static_cast<long long>(steps),
+      std::fprintf(log, "%.2f,%lld,%lld,%lld,%.4f,%.4f,%.1f,%.4f\n", now, static_cast<long long>(steps),
                    static_cast<long long>(m.bundle.counters.updates), static_cast<long long>(m.bundle.counters.episodes),
-                   reward, acc, rate);
+                   reward, acc, rate, entropy);
       std::fflush(log);
     }
     if (!cfg.quiet) {
       const double eta = rate > 0 ? (cfg.total_steps - steps) / rate : 0;
-      std::printf("%s%lld/%lld env steps | %.0f steps/s | %lld episodes | last %zu: reward %.3f, success %.2f | ETA %.0fs\n",
+      std::printf("%s%lld/%lld env steps | %.0f steps/s | %lld episodes | last %zu: reward %.3f, success %.2f | "
+                  "entropy %.3f | ETA %.0fs\n",
                   final_row ? "done: " : "", static_cast<long long>(steps), static_cast<long long>(cfg.total_steps), rate,
-                  static_cast<long long>(m.bundle.counters.episodes), m.recent.size(), reward, acc, std::max(0.0, eta));
+                  static_cast<long long>(m.bundle.counters.episodes), m.recent.size(), reward, acc, entropy,
+                  std::max(0.0, eta));
       std::fflush(stdout);
     }
   };

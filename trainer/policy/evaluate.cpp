@@ -33,12 +33,42 @@ std::string EvalResult::to_json() const {
     per[text] = {{"episodes", s.episodes}, {"successes", s.successes},
                  {"wrong_object", s.wrong_object}, {"timeouts", s.timeouts},
                  {"accuracy", s.episodes ? static_cast<double>(s.successes) / s.episodes : 0.0}};
+  nlohmann::json confused = nlohmann::json::array();
+  for (const auto& [pair, count] : confusions)
+    confused.push_back({{"target", pair.first}, {"reached", pair.second}, {"episodes", count}});
   return nlohmann::json{{"episodes", episodes}, {"successes", successes}, {"wrong_object", wrong_object},
                         {"timeouts", timeouts}, {"accuracy", accuracy},
                         {"ci95", {ci_low, ci_high}}, {"mean_reward", mean_reward},
-                        {"mean_steps", mean_steps}, {"per_instruction", per}}
+                        {"mean_steps", mean_steps}, {"per_instruction", per},
+                        {"wrong_nearest", wrong_nearest}, {"confusions", confused}}
       .dump(1);
 }
+
+namespace {
+
+// The slot nearest `target` among the other objects (-1 when there is none).
+int nearest_other_slot(const GroundTruth& truth, int target) {
+  int best = -1;
+  double best_sq = 0;
+  for (int k = 0; k < static_cast<int>(truth.objects.size()); ++k) {
+    if (k == target) continue;
+    const double dx = truth.objects[k].x - truth.objects[target].x, dy = truth.objects[k].y - truth.objects[target].y;
+    if (best < 0 || dx * dx + dy * dy < best_sq) best = k, best_sq = dx * dx + dy * dy;
+  }
+  return best;
+}
+
+// Tallies a wrong-object episode against the truth of the episode it finished.
+void count_confusion(const GroundTruth& truth, int reached, EvalResult& r) {
+  const int slots = static_cast<int>(truth.objects.size());
+  const int target = truth.correct_slot;
+  if (target < 0 || target >= slots) return;
+  const std::string reached_class = reached >= 0 && reached < slots ? truth.objects[reached].class_name : "unknown";
+  ++r.confusions[{truth.objects[target].class_name, reached_class}];
+  r.wrong_nearest += reached >= 0 && reached == nearest_other_slot(truth, target);
+}
+
+}  // namespace
 
 EvalResult run_episodes(EnvBatch& envs, int episodes, uint64_t seed, const ActionChooser& choose,
                         const StepRecorder& record) {
@@ -50,6 +80,7 @@ EvalResult run_episodes(EnvBatch& envs, int episodes, uint64_t seed, const Actio
   std::vector<double> ret(n, 0.0);
   std::vector<int> length(n, 0);
   std::vector<int> actions(n, 0);
+  std::vector<GroundTruth> truth(n);
   EvalResult r;
   double reward_sum = 0, step_sum = 0;
   std::vector<StepResult> before;
@@ -59,6 +90,8 @@ EvalResult run_episodes(EnvBatch& envs, int episodes, uint64_t seed, const Actio
     if (record) before = *obs;
     std::vector<std::string> instructions(n);
     for (size_t e = 0; e < n; ++e) instructions[e] = (*obs)[e].observation.instruction;
+    // With auto-reset a finished step carries the next episode's truth: keep the current one.
+    for (size_t e = 0; e < n; ++e) truth[e] = (*obs)[e].info.truth;
     obs = &envs.step(actions);
     if (record) record(before[0], actions[0], (*obs)[0]);
     for (size_t e = 0; e < n; ++e) {
@@ -73,6 +106,7 @@ EvalResult run_episodes(EnvBatch& envs, int episodes, uint64_t seed, const Actio
       score.successes += s.info.success;
       score.wrong_object += wrong;
       score.timeouts += timeout;
+      if (wrong) count_confusion(truth[e], s.info.reached_slot, r);
       ++r.episodes;
       r.successes += s.info.success;
       r.wrong_object += wrong;

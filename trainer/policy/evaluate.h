@@ -6,6 +6,7 @@
 #include <functional>
 #include <map>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "langground/types.h"
@@ -29,6 +30,11 @@ struct EvalResult {
   double accuracy = 0, ci_low = 0, ci_high = 0;
   double mean_reward = 0, mean_steps = 0;
   std::map<std::string, InstructionScore> per_instruction;
+  // What the wrong-object episodes reached: (target class, reached class) -> episodes, and how
+  // many reached the object nearest the target. Many near misses point at aim (navigation),
+  // confusions spread over the room at grounding.
+  std::map<std::pair<std::string, std::string>, int> confusions;
+  int wrong_nearest = 0;
   std::string to_json() const;
 };
 

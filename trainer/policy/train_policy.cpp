@@ -162,6 +162,16 @@ std::string describe(const EvalResult& r, const std::string& title, int lines) {
     const InstructionScore& s = r.per_instruction.at(worst[i].second);
     m << "  " << fixed3(worst[i].first) << "  (" << s.successes << "/" << s.episodes << ")  " << worst[i].second << "\n";
   }
+  if (r.wrong_object > 0) {
+    std::vector<std::pair<int, std::pair<std::string, std::string>>> pairs;
+    for (const auto& [pair, count] : r.confusions) pairs.push_back({-count, pair});
+    std::sort(pairs.begin(), pairs.end());
+    m << "wrong object: " << r.wrong_nearest << " of " << r.wrong_object
+      << " reached the target's nearest neighbour; most often (target -> reached):";
+    for (int i = 0; i < lines && i < static_cast<int>(pairs.size()); ++i)
+      m << (i ? ", " : " ") << pairs[i].second.first << " -> " << pairs[i].second.second << " " << -pairs[i].first;
+    m << "\n";
+  }
   return m.str();
 }
 

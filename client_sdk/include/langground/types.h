@@ -10,7 +10,7 @@
 namespace langground {
 
 // The wire protocol version this SDK speaks.
-constexpr uint32_t kProtocolVersion = 2;
+constexpr uint32_t kProtocolVersion = 3;
 
 // What a server publishes about itself.
 struct ServerInfo {
@@ -83,6 +83,9 @@ struct Observation {
 
 struct StepInfo {
   bool success = false;  // reached the correct object
+  // The slot of the object this step reached, -1 if none. With auto-reset `truth` already
+  // describes the next episode, so the slot indexes the finished episode's objects.
+  int reached_slot = -1;
   uint64_t episode = 0;  // episodes this env has started
   GroundTruth truth;
 };
