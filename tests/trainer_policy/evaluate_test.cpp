@@ -88,7 +88,7 @@ TEST(Evaluate, SplitsFailuresIntoWrongObjectAndTimeouts) {
   EXPECT_NE(json.find("\"wrong_object\": " + std::to_string(r.wrong_object)), std::string::npos) << json;
 }
 
-// One-step episodes over three objects A (x = 0), B (x = 50), C (x = 200); action k reaches slot
+// One-step episodes over three objects A (x = 0), B (x = 50), C (x = 100); action k reaches slot
 // k. The truth a finished step carries is the next episode's, as with the server's auto-reset.
 class ThreeObjectEnvBatch : public EnvBatch {
  public:
@@ -114,7 +114,7 @@ class ThreeObjectEnvBatch : public EnvBatch {
   void new_episode(StepResult& r) {
     r = StepResult{};
     r.info.truth.correct_slot = static_cast<int>(rng_() % 3);
-    r.info.truth.objects = {{0, "A", 0, 0}, {1, "B", 50, 0}, {2, "C", 200, 0}};
+    r.info.truth.objects = {{0, "A", 0, 0}, {1, "B", 50, 0}, {2, "C", 100, 0}};
     r.observation.instruction = std::string("go to ") + "ABC"[r.info.truth.correct_slot];
   }
   std::mt19937_64 rng_;
@@ -130,13 +130,19 @@ TEST(Evaluate, CountsWhatTheWrongObjectEpisodesReached) {
   ASSERT_GT(c, 0);
   EXPECT_EQ(r.wrong_object, b + c);
   EXPECT_EQ(r.successes, r.per_instruction["go to A"].episodes);
-  // A is B's nearest neighbour (50 away) but not C's (B is, 150 against 200).
+  // A is one of B's two nearest neighbours (50 away, as C is) but not C's (B is, 50 against 100).
   EXPECT_EQ(r.wrong_nearest, b);
   const std::map<std::pair<std::string, std::string>, int> expected{{{"B", "A"}, b}, {{"C", "A"}, c}};
   EXPECT_EQ(r.confusions, expected);
   const std::string json = r.to_json();
   EXPECT_NE(json.find("\"wrong_nearest\": " + std::to_string(b)), std::string::npos) << json;
   EXPECT_NE(json.find("\"reached\": \"A\""), std::string::npos) << json;
+
+  // The other neighbour of B counts as a near miss too.
+  auto always_c = [](const std::vector<StepResult>&, std::vector<int>& a) { std::fill(a.begin(), a.end(), 2); };
+  EvalResult rc = run_episodes(envs, 400, 9, always_c);
+  EXPECT_EQ(rc.wrong_nearest, rc.per_instruction["go to B"].episodes);
+  EXPECT_EQ(rc.wrong_object, rc.per_instruction["go to A"].episodes + rc.per_instruction["go to B"].episodes);
 }
 
 TEST(Evaluate, WilsonIntervalMatchesKnownValues) {

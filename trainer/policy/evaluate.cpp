@@ -46,16 +46,17 @@ std::string EvalResult::to_json() const {
 
 namespace {
 
-// The slot nearest `target` among the other objects (-1 when there is none).
-int nearest_other_slot(const GroundTruth& truth, int target) {
-  int best = -1;
-  double best_sq = 0;
-  for (int k = 0; k < static_cast<int>(truth.objects.size()); ++k) {
-    if (k == target) continue;
+// Whether `reached` is (one of) the objects nearest `target`: in a row of evenly spaced objects a
+// middle target has two nearest neighbours.
+bool is_nearest_neighbour(const GroundTruth& truth, int target, int reached) {
+  auto dist_sq = [&](int k) {
     const double dx = truth.objects[k].x - truth.objects[target].x, dy = truth.objects[k].y - truth.objects[target].y;
-    if (best < 0 || dx * dx + dy * dy < best_sq) best = k, best_sq = dx * dx + dy * dy;
-  }
-  return best;
+    return dx * dx + dy * dy;
+  };
+  const double reached_sq = dist_sq(reached);
+  for (int k = 0; k < static_cast<int>(truth.objects.size()); ++k)
+    if (k != target && dist_sq(k) < reached_sq * (1 - 1e-9)) return false;
+  return true;
 }
 
 // Tallies a wrong-object episode against the truth of the episode it finished.
@@ -65,7 +66,7 @@ void count_confusion(const GroundTruth& truth, int reached, EvalResult& r) {
   if (target < 0 || target >= slots) return;
   const std::string reached_class = reached >= 0 && reached < slots ? truth.objects[reached].class_name : "unknown";
   ++r.confusions[{truth.objects[target].class_name, reached_class}];
-  r.wrong_nearest += reached >= 0 && reached == nearest_other_slot(truth, target);
+  r.wrong_nearest += reached >= 0 && reached < slots && reached != target && is_nearest_neighbour(truth, target, reached);
 }
 
 }  // namespace
