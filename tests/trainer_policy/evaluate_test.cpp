@@ -132,6 +132,8 @@ TEST(Evaluate, CountsWhatTheWrongObjectEpisodesReached) {
   EXPECT_EQ(r.successes, r.per_instruction["go to A"].episodes);
   // A is one of B's two nearest neighbours (50 away, as C is) but not C's (B is, 50 against 100).
   EXPECT_EQ(r.wrong_nearest, b);
+  // At random among the other two: B's both are nearest (1 each), C's one of two (0.5 each).
+  EXPECT_DOUBLE_EQ(r.wrong_nearest_chance, b + 0.5 * c);
   const std::map<std::pair<std::string, std::string>, int> expected{{{"B", "A"}, b}, {{"C", "A"}, c}};
   EXPECT_EQ(r.confusions, expected);
   const std::string json = r.to_json();

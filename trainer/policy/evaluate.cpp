@@ -1,5 +1,6 @@
 #include "trainer/policy/evaluate.h"
 
+#include <algorithm>
 #include <cmath>
 #include <nlohmann/json.hpp>
 #include <opencv2/imgproc.hpp>
@@ -40,33 +41,38 @@ std::string EvalResult::to_json() const {
                         {"timeouts", timeouts}, {"accuracy", accuracy},
                         {"ci95", {ci_low, ci_high}}, {"mean_reward", mean_reward},
                         {"mean_steps", mean_steps}, {"per_instruction", per},
-                        {"wrong_nearest", wrong_nearest}, {"confusions", confused}}
+                        {"wrong_nearest", wrong_nearest}, {"wrong_nearest_chance", wrong_nearest_chance},
+                        {"confusions", confused}}
       .dump(1);
 }
 
 namespace {
 
-// Whether `reached` is (one of) the objects nearest `target`: in a row of evenly spaced objects a
-// middle target has two nearest neighbours.
-bool is_nearest_neighbour(const GroundTruth& truth, int target, int reached) {
+// The slots nearest `target` among the others (two for a middle object of an evenly spaced row).
+std::vector<int> nearest_neighbours(const GroundTruth& truth, int target) {
   auto dist_sq = [&](int k) {
     const double dx = truth.objects[k].x - truth.objects[target].x, dy = truth.objects[k].y - truth.objects[target].y;
     return dx * dx + dy * dy;
   };
-  const double reached_sq = dist_sq(reached);
+  double best = -1;
   for (int k = 0; k < static_cast<int>(truth.objects.size()); ++k)
-    if (k != target && dist_sq(k) < reached_sq * (1 - 1e-9)) return false;
-  return true;
+    if (k != target && (best < 0 || dist_sq(k) < best)) best = dist_sq(k);
+  std::vector<int> nearest;
+  for (int k = 0; k < static_cast<int>(truth.objects.size()); ++k)
+    if (k != target && dist_sq(k) <= best * (1 + 1e-9)) nearest.push_back(k);
+  return nearest;
 }
 
 // Tallies a wrong-object episode against the truth of the episode it finished.
 void count_confusion(const GroundTruth& truth, int reached, EvalResult& r) {
   const int slots = static_cast<int>(truth.objects.size());
   const int target = truth.correct_slot;
-  if (target < 0 || target >= slots) return;
+  if (target < 0 || target >= slots || slots < 2) return;
   const std::string reached_class = reached >= 0 && reached < slots ? truth.objects[reached].class_name : "unknown";
   ++r.confusions[{truth.objects[target].class_name, reached_class}];
-  r.wrong_nearest += reached >= 0 && reached < slots && reached != target && is_nearest_neighbour(truth, target, reached);
+  const std::vector<int> nearest = nearest_neighbours(truth, target);
+  r.wrong_nearest += std::find(nearest.begin(), nearest.end(), reached) != nearest.end();
+  r.wrong_nearest_chance += static_cast<double>(nearest.size()) / (slots - 1);
 }
 
 }  // namespace

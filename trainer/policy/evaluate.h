@@ -31,10 +31,12 @@ struct EvalResult {
   double mean_reward = 0, mean_steps = 0;
   std::map<std::string, InstructionScore> per_instruction;
   // What the wrong-object episodes reached: (target class, reached class) -> episodes, and how
-  // many reached the object nearest the target. Many near misses point at aim (navigation),
-  // confusions spread over the room at grounding.
+  // many reached (one of) the objects nearest the target, beside how many would if each had
+  // reached one of the other objects at random (the sum of nearest / others). Near misses well
+  // above that point at aim (navigation); at it, at grounding.
   std::map<std::pair<std::string, std::string>, int> confusions;
   int wrong_nearest = 0;
+  double wrong_nearest_chance = 0;
   std::string to_json() const;
 };
 

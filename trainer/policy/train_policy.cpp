@@ -166,8 +166,8 @@ std::string describe(const EvalResult& r, const std::string& title, int lines) {
     std::vector<std::pair<int, std::pair<std::string, std::string>>> pairs;
     for (const auto& [pair, count] : r.confusions) pairs.push_back({-count, pair});
     std::sort(pairs.begin(), pairs.end());
-    m << "wrong object: " << r.wrong_nearest << " of " << r.wrong_object
-      << " reached the target's nearest neighbour; most often (target -> reached):";
+    m << "wrong object: " << r.wrong_nearest << " of " << r.wrong_object << " reached a nearest neighbour of the target ("
+      << fixed3(r.wrong_nearest_chance) << " if the wrong object were drawn at random); most often (target -> reached):";
     for (int i = 0; i < lines && i < static_cast<int>(pairs.size()); ++i)
       m << (i ? ", " : " ") << pairs[i].second.first << " -> " << pairs[i].second.second << " " << -pairs[i].first;
     m << "\n";
