@@ -204,8 +204,8 @@ struct A3CTrainer::Impl {
   std::vector<int64_t> worker_updates;
   std::deque<EpisodeRecord> recent;  // last kRecent finished episodes
   static constexpr size_t kRecent = 200;
-  // Mean per-step policy entropy (nats) of the updates since the last log row: a policy that
-  // has stopped exploring shows here long before its accuracy stalls.
+  // Mean per-step policy entropy (nats) of the updates since the last log row: how much the
+  // sampling policy still explores (ln num_actions is uniform, 0 deterministic).
   double entropy_sum = 0;
   int64_t entropy_updates = 0;
   std::chrono::steady_clock::time_point started;
