@@ -363,14 +363,15 @@ void A3CTrainer::Impl::run_worker(int w, EnvBatch& envs) {
                   advantages.data() + e);
     at::Tensor R = torch::from_blob(returns.data(), {T, E}).clone();
     at::Tensor A = torch::from_blob(advantages.data(), {T, E}).clone();
-    at::Tensor policy_loss = -(torch::stack(logp_taken) * A).sum() - cfg.entropy_coef * torch::stack(entropies).sum();
+    at::Tensor entropy = torch::stack(entropies);  // [T, E]
+    at::Tensor policy_loss = -(torch::stack(logp_taken) * A).sum() - cfg.entropy_coef * entropy.sum();
     at::Tensor value_loss = 0.5 * (R - V).pow(2).sum();
     at::Tensor loss = (policy_loss + cfg.value_coef * value_loss) / static_cast<double>(E);
     loss.backward();
     local->finish_backward();
     torch::nn::utils::clip_grad_norm_(local_params, cfg.grad_clip);
     state = {state.h.detach(), state.c.detach()};  // truncated backpropagation through time
-    const double mean_entropy = torch::stack(entropies).detach().mean().item<double>();
+    const double mean_entropy = entropy.detach().mean().item<double>();
 
     std::lock_guard<std::mutex> lock(mu);
     entropy_sum += mean_entropy;

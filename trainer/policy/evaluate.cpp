@@ -87,18 +87,23 @@ EvalResult run_episodes(EnvBatch& envs, int episodes, uint64_t seed, const Actio
   std::vector<double> ret(n, 0.0);
   std::vector<int> length(n, 0);
   std::vector<int> actions(n, 0);
+  // Each env's running episode: its instruction and objects do not change until it ends, and with
+  // auto-reset the step that ends it already carries the next episode's, so they are kept once
+  // per episode (not copied every step).
+  std::vector<std::string> instructions(n);
   std::vector<GroundTruth> truth(n);
+  auto start_episode = [&](size_t e, const StepResult& first) {
+    instructions[e] = first.observation.instruction;
+    truth[e] = first.info.truth;
+  };
   EvalResult r;
   double reward_sum = 0, step_sum = 0;
   std::vector<StepResult> before;
   const std::vector<StepResult>* obs = &envs.reset(seed);
+  for (size_t e = 0; e < n; ++e) start_episode(e, (*obs)[e]);
   while (r.episodes < episodes) {
     choose(*obs, actions);
     if (record) before = *obs;
-    std::vector<std::string> instructions(n);
-    for (size_t e = 0; e < n; ++e) instructions[e] = (*obs)[e].observation.instruction;
-    // With auto-reset a finished step carries the next episode's truth: keep the current one.
-    for (size_t e = 0; e < n; ++e) truth[e] = (*obs)[e].info.truth;
     obs = &envs.step(actions);
     if (record) record(before[0], actions[0], (*obs)[0]);
     for (size_t e = 0; e < n; ++e) {
@@ -107,13 +112,16 @@ EvalResult run_episodes(EnvBatch& envs, int episodes, uint64_t seed, const Actio
       ret[e] += s.reward;
       ++length[e];
       if (!s.done()) continue;
-      InstructionScore& score = r.per_instruction[instructions[e]];
+      const std::string instruction = std::move(instructions[e]);
+      const GroundTruth finished = std::move(truth[e]);
+      start_episode(e, s);
+      InstructionScore& score = r.per_instruction[instruction];
       const bool wrong = s.terminated && !s.info.success, timeout = !s.terminated;
       ++score.episodes;
       score.successes += s.info.success;
       score.wrong_object += wrong;
       score.timeouts += timeout;
-      if (wrong) count_confusion(truth[e], s.info.reached_slot, r);
+      if (wrong) count_confusion(finished, s.info.reached_slot, r);
       ++r.episodes;
       r.successes += s.info.success;
       r.wrong_object += wrong;
