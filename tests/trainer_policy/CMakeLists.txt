@@ -1,6 +1,7 @@
 if(TARGET langground_policy)
   add_executable(policy_tests
     gae_test.cpp
+    actor_critic_loss_test.cpp
     vocabulary_test.cpp
     policy_net_test.cpp
     a3c_test.cpp

@@ -80,6 +80,21 @@ TEST(A3C, TrainingStepsImproveATinyPolicyOnAScriptedTask) {
   EXPECT_GT(after, 0.9) << "before " << before;
 }
 
+TEST(A3C, RolloutReplaysLearnTheTaskFromFewerEnvSteps) {
+  // A quarter of the env steps the A3C test above needs, each rollout learned from four times
+  // (one A3C pass, three PPO-clipped replays); replays add updates, not env steps.
+  PolicyBundle b = fresh_bundle(1);
+  A3CConfig cfg = small_config(30, "");
+  cfg.lr = 3e-3;
+  cfg.rollout_epochs = 4;
+  A3CTrainer trainer(cfg, b, nullptr);
+  TrainCounters c = trainer.train(scripted_envs());
+  EXPECT_EQ(c.updates, 30);
+  EXPECT_EQ(c.env_steps, 30 * 4 * 8);
+  PolicyBundle trained = trainer.bundle();
+  EXPECT_GT(greedy_accuracy(trained), 0.9);
+}
+
 TEST(A3C, ResumedRunEqualsAnUninterruptedOne) {
   const std::string a_dir = temp_dir(), b_dir = temp_dir();
   {
@@ -269,6 +284,14 @@ TEST(A3C, BadCheckpointsAndConfigsGiveClearErrors) {
     FAIL() << "an unknown lr schedule was accepted";
   } catch (const std::invalid_argument& e) {
     EXPECT_NE(std::string(e.what()).find("cosine"), std::string::npos) << e.what();
+  }
+  A3CConfig bad_epochs = small_config(1, "");
+  bad_epochs.rollout_epochs = 0;
+  try {
+    A3CTrainer t(bad_epochs, fresh_bundle(1), nullptr);
+    FAIL() << "zero passes over a rollout were accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("rollout_epochs = 0"), std::string::npos) << e.what();
   }
   PolicyBundle latent = fresh_bundle(1);
   PolicyConfig pc = latent.net->config();

@@ -15,6 +15,7 @@ target_link_libraries(langground_policy_core PUBLIC opencv_core opencv_imgproc o
 add_library(langground_policy STATIC
   policy_net.cpp
   observation.cpp
+  actor_critic_loss.cpp
   a3c.cpp
   evaluate.cpp
   bench_conv.cpp

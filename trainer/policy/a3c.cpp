@@ -21,6 +21,7 @@
 
 #include "server/sim/atomic_file.h"
 #include "trainer/encoder.h"
+#include "trainer/policy/actor_critic_loss.h"
 #include "trainer/policy/gae.h"
 #include "trainer/policy/observation.h"
 
@@ -40,6 +41,8 @@ void A3CConfig::validate() const {
   if (!(entropy_coef >= 0)) bad("entropy_coef", entropy_coef, "must be >= 0");
   if (!(value_coef >= 0)) bad("value_coef", value_coef, "must be >= 0");
   if (!(grad_clip > 0)) bad("grad_clip", grad_clip, "must be > 0");
+  if (rollout_epochs < 1 || rollout_epochs > 32) bad("rollout_epochs", rollout_epochs, "must be in [1, 32]");
+  if (!(ratio_clip > 0 && ratio_clip < 1)) bad("ratio_clip", ratio_clip, "must be in (0, 1)");
   if (!(lr > 0 && lr < 1)) bad("lr", lr, "must be in (0, 1)");
   if (optimizer != "adam" && optimizer != "sgd")
     throw std::invalid_argument("A3C config: optimizer = " + optimizer + ": expected adam or sgd");
@@ -238,6 +241,17 @@ struct A3CTrainer::Impl {
     save_archive(path("policy.pt"), bundle, opt.get(), cfg.optimizer, worker_updates);
   }
 
+  // Copies a worker's gradients into the shared model and takes one optimizer step. Holds `mu`.
+  void apply_gradients_locked(const std::vector<at::Tensor>& local_params, std::vector<at::Tensor>& shared_params) {
+    for (size_t i = 0; i < shared_params.size(); ++i) {
+      if (local_params[i].grad().defined()) shared_params[i].mutable_grad().copy_(local_params[i].grad());
+      else shared_params[i].mutable_grad().zero_();
+    }
+    if (cfg.lr_schedule != "constant")
+      for (auto& group : opt->param_groups()) group.options().set_lr(learning_rate_at(cfg, env_steps.load()));
+    opt->step();
+  }
+
   void run_worker(int w, EnvBatch& envs);
 };
 
@@ -308,6 +322,13 @@ void A3CTrainer::Impl::run_worker(int w, EnvBatch& envs) {
       }
       return std::make_pair(ids, steps);
     };
+    // What a replay needs to run the rollout's forward pass again under newer weights.
+    struct StepInputs {
+      at::Tensor features, ids, steps, actions, mask;
+    };
+    std::vector<StepInputs> inputs;
+    const bool replays = cfg.rollout_epochs > 1;
+    const RecurrentState rollout_start = state;
     auto [ids, steps] = id_of(*obs);
     at::Tensor ins_all = local->embed_instructions(table.tokens(), table.lengths());
     std::vector<at::Tensor> logp_taken, entropies, value_t;
@@ -340,6 +361,7 @@ void A3CTrainer::Impl::run_worker(int w, EnvBatch& envs) {
           episode_return[e] = 0.0;
         }
       }
+      if (replays) inputs.push_back({feats, ids, steps, a, mask});
       state = {out.next.h * mask, out.next.c * mask};
       std::tie(ids, steps) = id_of(*obs);
       feats = policy_features(*obs, encoder.get());
@@ -364,25 +386,46 @@ void A3CTrainer::Impl::run_worker(int w, EnvBatch& envs) {
     at::Tensor R = torch::from_blob(returns.data(), {T, E}).clone();
     at::Tensor A = torch::from_blob(advantages.data(), {T, E}).clone();
     at::Tensor entropy = torch::stack(entropies);  // [T, E]
-    at::Tensor policy_loss = -(torch::stack(logp_taken) * A).sum() - cfg.entropy_coef * entropy.sum();
-    at::Tensor value_loss = 0.5 * (R - V).pow(2).sum();
-    at::Tensor loss = (policy_loss + cfg.value_coef * value_loss) / static_cast<double>(E);
-    loss.backward();
-    local->finish_backward();
-    torch::nn::utils::clip_grad_norm_(local_params, cfg.grad_clip);
+    at::Tensor logp_rollout = torch::stack(logp_taken);
+    const ActorCriticWeights weights{cfg.entropy_coef, cfg.value_coef, cfg.ratio_clip};
+    auto learn = [&](const at::Tensor& loss) {
+      loss.backward();
+      local->finish_backward();
+      torch::nn::utils::clip_grad_norm_(local_params, cfg.grad_clip);
+    };
+    learn(actor_critic_loss(logp_rollout, at::Tensor(), entropy, V, A, R, weights));
     state = {state.h.detach(), state.c.detach()};  // truncated backpropagation through time
     const double mean_entropy = entropy.detach().mean().item<double>();
+    {
+      std::lock_guard<std::mutex> lock(mu);
+      entropy_sum += mean_entropy;
+      ++entropy_updates;
+      apply_gradients_locked(local_params, shared_params);
+    }
+    // Replays: the same rollout (inputs, actions, advantages, returns) under the updated weights,
+    // the policy term clipped against the probabilities the actions were sampled with.
+    const at::Tensor old_logp = logp_rollout.detach();
+    for (int pass = 1; pass < cfg.rollout_epochs && !stop.load(); ++pass) {
+      copy_parameters(*local, *bundle.net);
+      local->zero_grad();
+      at::Tensor ins = local->embed_instructions(table.tokens(), table.lengths());
+      RecurrentState s = rollout_start;
+      std::vector<at::Tensor> lp, ent, val;
+      local->begin_rollout(T, E);
+      for (const StepInputs& in : inputs) {
+        PolicyStep out = local->step(in.features, ins.index_select(0, in.ids), in.steps, s);
+        at::Tensor logp = torch::log_softmax(out.logits, 1);
+        ent.push_back(-(logp.exp() * logp).sum(1));
+        lp.push_back(logp.gather(1, in.actions).squeeze(1));
+        val.push_back(out.value);
+        s = {out.next.h * in.mask, out.next.c * in.mask};
+      }
+      learn(actor_critic_loss(torch::stack(lp), old_logp, torch::stack(ent), torch::stack(val), A, R, weights));
+      std::lock_guard<std::mutex> lock(mu);
+      apply_gradients_locked(local_params, shared_params);
+    }
 
     std::lock_guard<std::mutex> lock(mu);
-    entropy_sum += mean_entropy;
-    ++entropy_updates;
-    for (size_t i = 0; i < shared_params.size(); ++i) {
-      if (local_params[i].grad().defined()) shared_params[i].mutable_grad().copy_(local_params[i].grad());
-      else shared_params[i].mutable_grad().zero_();
-    }
-    if (cfg.lr_schedule != "constant")
-      for (auto& group : opt->param_groups()) group.options().set_lr(learning_rate_at(cfg, env_steps.load()));
-    opt->step();
     ++worker_updates[w];
     ++bundle.counters.updates;
     env_steps += T * E;
@@ -428,7 +471,8 @@ TrainCounters A3CTrainer::train(const EnvBatchFactory& make_envs) {
     std::ofstream(m.path("config.json")) << json{{"a3c", {{"workers", cfg.workers}, {"envs_per_worker", cfg.envs_per_worker},
                                                            {"rollout", cfg.rollout}, {"gamma", cfg.gamma}, {"tau", cfg.tau},
                                                            {"entropy_coef", cfg.entropy_coef}, {"value_coef", cfg.value_coef},
-                                                           {"grad_clip", cfg.grad_clip}, {"optimizer", cfg.optimizer},
+                                                           {"grad_clip", cfg.grad_clip}, {"rollout_epochs", cfg.rollout_epochs},
+                                                           {"ratio_clip", cfg.ratio_clip}, {"optimizer", cfg.optimizer},
                                                            {"lr", cfg.lr}, {"lr_schedule", cfg.lr_schedule}, {"total_steps", cfg.total_steps}, {"seed", cfg.seed},
                                                            {"segment_updates", cfg.segment_updates}}},
                                                   {"policy", json::parse(m.bundle.net->config().to_json())},

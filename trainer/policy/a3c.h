@@ -28,6 +28,12 @@ struct A3CConfig {
   double entropy_coef = 0.01;
   double value_coef = 0.5;
   double grad_clip = 40.0;
+  // Passes over each rollout, each one update of the shared model: 1 is A3C; K > 1 learns from
+  // the rollout K - 1 more times with PPO's clipped ratio (Schulman et al. 2017), reusing its
+  // advantages. With a frozen latent encoder a replay costs a few percent of the env steps it
+  // reuses (the encoder, not the policy, is the step's cost).
+  int rollout_epochs = 1;
+  double ratio_clip = 0.2;  // PPO's epsilon for the replays
   std::string optimizer = "adam";  // adam (shared) | sgd (the seed's)
   double lr = 1e-3;
   // constant, or linear: annealed from lr to 0 at total_steps (Mnih et al.'s A3C); a lower rate

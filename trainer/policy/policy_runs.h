@@ -21,6 +21,8 @@ struct TrainPolicyOptions {
   std::string scenario_file;  // vocabulary source; empty: the built-in benchmark
   std::string init_policy;    // warm start from this policy.pt (warm_start_policy); empty: fresh weights
   int workers = 2, envs_per_worker = 8, rollout = 20, threads_per_worker = 0;
+  int rollout_epochs = 1;   // A3CConfig::rollout_epochs: 1 is A3C, K > 1 adds PPO-clipped replays
+  double ratio_clip = 0.2;  // A3CConfig::ratio_clip
   int64_t total_steps = 200000;
   double tau = 1.0, lr = 1e-3, entropy = 0.01, living_reward = 0.0;
   std::string optimizer = "adam";

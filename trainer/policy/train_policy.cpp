@@ -74,6 +74,8 @@ bool train_policy(Client& client, const TrainPolicyOptions& o) {
   cfg.rollout = o.rollout;
   cfg.threads_per_worker = o.threads_per_worker;
   cfg.tau = o.tau;
+  cfg.rollout_epochs = o.rollout_epochs;
+  cfg.ratio_clip = o.ratio_clip;
   cfg.lr = o.lr;
   cfg.lr_schedule = o.lr_schedule;
   cfg.entropy_coef = o.entropy;

@@ -1,0 +1,69 @@
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <torch/torch.h>
+
+#include "trainer/policy/actor_critic_loss.h"
+
+namespace langground::trainer {
+namespace {
+
+// One rollout step for two envs: logp, entropy and value with gradients, fixed A and R.
+struct Rollout {
+  at::Tensor logp = torch::tensor({{std::log(0.5f), std::log(0.25f)}}).requires_grad_(true);
+  at::Tensor entropy = torch::tensor({{1.0f, 0.5f}}).requires_grad_(true);
+  at::Tensor values = torch::tensor({{0.2f, -0.1f}}).requires_grad_(true);
+  at::Tensor advantages = torch::tensor({{2.0f, -1.0f}});
+  at::Tensor returns = torch::tensor({{1.2f, 0.3f}});
+};
+
+TEST(ActorCriticLoss, A3CTermsMatchHandComputedValues) {
+  Rollout r;
+  const ActorCriticWeights w{0.01, 0.5, 0.2};
+  at::Tensor loss = actor_critic_loss(r.logp, at::Tensor(), r.entropy, r.values, r.advantages, r.returns, w);
+  // policy -(ln 0.5 * 2 + ln 0.25 * -1) = 2 ln 2 - 2 ln 2 = 0; entropy -0.01 * 1.5;
+  // value 0.5 * 0.5 * (1.0^2 + 0.4^2) = 0.29; / 2 envs.
+  EXPECT_NEAR(loss.item<double>(), (0.0 - 0.015 + 0.29) / 2, 1e-6);
+  loss.backward();
+  EXPECT_NEAR(r.logp.grad()[0][0].item<double>(), -2.0 / 2, 1e-6);
+  EXPECT_NEAR(r.logp.grad()[0][1].item<double>(), 1.0 / 2, 1e-6);
+  EXPECT_NEAR(r.values.grad()[0][0].item<double>(), 0.5 * -(1.2 - 0.2) / 2, 1e-6);
+  EXPECT_NEAR(r.entropy.grad()[0][1].item<double>(), -0.01 / 2, 1e-6);
+}
+
+TEST(ActorCriticLoss, ClippedRatioEqualsA3CAtTheSamplingPolicy) {
+  Rollout a, b;
+  const ActorCriticWeights w;
+  actor_critic_loss(a.logp, at::Tensor(), a.entropy, a.values, a.advantages, a.returns, w).backward();
+  actor_critic_loss(b.logp, b.logp.detach(), b.entropy, b.values, b.advantages, b.returns, w).backward();
+  EXPECT_TRUE(torch::allclose(a.logp.grad(), b.logp.grad()));
+  EXPECT_TRUE(torch::allclose(a.values.grad(), b.values.grad()));
+}
+
+TEST(ActorCriticLoss, ClipStopsThePolicyGradientPastTheTrustRegion) {
+  Rollout r;
+  const ActorCriticWeights w{0.0, 0.5, 0.2};
+  // Env 0 (A = 2): the action became 1.5x as likely, past 1.2: clipped, no gradient, term -1.2 * 2.
+  // Env 1 (A = -1): 0.9x, inside [0.8, 1.2]: unclipped, term -(0.9 * -1) with gradient 0.9.
+  const at::Tensor old_logp = torch::stack({r.logp.detach()[0] - std::log(1.5f), r.logp.detach()[0] - std::log(0.9f)}, 0)
+                                  .diagonal()
+                                  .unsqueeze(0);
+  at::Tensor loss = actor_critic_loss(r.logp, old_logp, r.entropy, r.values, r.advantages, r.returns, w);
+  EXPECT_NEAR(loss.item<double>(), (-1.2 * 2 + 0.9 + 0.29) / 2, 1e-5);
+  loss.backward();
+  EXPECT_EQ(r.logp.grad()[0][0].item<double>(), 0.0);
+  EXPECT_NEAR(r.logp.grad()[0][1].item<double>(), 0.9 / 2, 1e-5);
+}
+
+TEST(ActorCriticLoss, MismatchedShapesNameThem) {
+  Rollout r;
+  try {
+    actor_critic_loss(r.logp, at::Tensor(), r.entropy, r.values, torch::zeros({2, 2}), r.returns, {});
+    FAIL() << "a [2, 2] advantage against [1, 2] log-probabilities was accepted";
+  } catch (const c10::Error& e) {
+    EXPECT_NE(std::string(e.what()).find("advantages [2, 2]"), std::string::npos) << e.what();
+  }
+}
+
+}  // namespace
+}  // namespace langground::trainer

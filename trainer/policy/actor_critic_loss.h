@@ -1,0 +1,24 @@
+// The actor-critic loss of one rollout: A3C's policy gradient, or PPO's clipped surrogate when the
+// rollout is learned from again after the policy has moved (A3CConfig::rollout_epochs > 1).
+#pragma once
+
+#include <ATen/core/Tensor.h>
+
+namespace langground::trainer {
+
+struct ActorCriticWeights {
+  double entropy = 0.01;  // bonus per nat of policy entropy
+  double value = 0.5;     // weight of the value loss 0.5 * (R - V)^2
+  double ratio_clip = 0.2;  // PPO's epsilon: the ratio pi / pi_old is clipped to [1 - e, 1 + e]
+};
+
+// All tensors [T, E] (rollout steps x envs). logp_taken, entropy and values carry gradients;
+// advantages and returns are constants. Without old_logp (undefined) the policy term is A3C's
+// -sum(logp * A); with it, PPO's -sum(min(r A, clip(r, 1 - e, 1 + e) A)), r = exp(logp - old_logp),
+// whose gradient equals A3C's while r = 1. Summed over the rollout and divided by E, as the
+// reference A3C sums over its steps per env.
+at::Tensor actor_critic_loss(const at::Tensor& logp_taken, const at::Tensor& old_logp, const at::Tensor& entropy,
+                             const at::Tensor& values, const at::Tensor& advantages, const at::Tensor& returns,
+                             const ActorCriticWeights& weights);
+
+}  // namespace langground::trainer
