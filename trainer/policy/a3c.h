@@ -30,8 +30,8 @@ struct A3CConfig {
   double grad_clip = 40.0;
   // Passes over each rollout, each one update of the shared model: 1 is A3C; K > 1 learns from
   // the rollout K - 1 more times with PPO's clipped ratio (Schulman et al. 2017), reusing its
-  // advantages. With a frozen latent encoder a replay costs a few percent of the env steps it
-  // reuses (the encoder, not the policy, is the step's cost).
+  // advantages. With a frozen latent encoder the replays are cheap (the encoder, not the policy,
+  // is a step's cost: K = 4 ran 266 env steps/s where A3C ran 297, README).
   int rollout_epochs = 1;
   double ratio_clip = 0.2;  // PPO's epsilon for the replays
   std::string optimizer = "adam";  // adam (shared) | sgd (the seed's)
@@ -61,7 +61,7 @@ double learning_rate_at(const A3CConfig& config, int64_t env_steps);
 
 struct TrainCounters {
   int64_t env_steps = 0;
-  int64_t updates = 0;
+  int64_t updates = 0;  // rollouts learned from (a rollout's replays are not counted again)
   int64_t episodes = 0;
   int64_t successes = 0;
   double wall_seconds = 0;  // accumulated over resumed runs
