@@ -28,8 +28,6 @@ struct Preset {
   double beta;
   int64_t policy_steps;
   int envs_per_worker;  // A3C envs per worker (2 workers)
-  int rollout_epochs;   // passes over each rollout (1: A3C; 4: three PPO-clipped replays)
-  double lr;
   int eval_episodes;
   const char* cost;  // on the 2-core reference machine
 };
@@ -37,11 +35,10 @@ struct Preset {
 // quick uses beta = 1: in its ~2,200 optimizer steps a beta of 20 drives the KL to ~0.02 nats
 // (posterior collapse), which leaves the policy nothing to see; the paper's beta = 20 needs the
 // paper's training length. 16 envs per worker: more updates per env step than 32, at ~1,060
-// steps/s against ~1,220 (measured). quick replays each rollout (K = 4 at lr 3e-4 reached A3C's
-// train accuracy in half the env steps, README); paper keeps the paper's A3C.
+// steps/s against ~1,220 (measured).
 const Preset kPresets[] = {
-    {"quick", 1000, 10, 1, 400000, 16, 4, 3e-4, 500, "about 15 minutes"},
-    {"paper", 1000, 1000, 20, 10000000, 16, 1, 1e-3, 1000,
+    {"quick", 1000, 10, 1, 400000, 16, 500, "about 15 minutes"},
+    {"paper", 1000, 1000, 20, 10000000, 16, 1000,
      "about 16 h: 1000 beta-DRAW epochs on the ~14k frames of 1000 Medium episodes (~47 s each at "
      "the ~307 frames/s the training loop reaches) and 10M A3C steps (~2.6 h at ~1,060 steps/s)"},
 };
@@ -119,9 +116,8 @@ int cmd_run(int argc, char** argv) {
   make_figures(fo);
   std::printf("      figures (reconstructions, per-step canvases, latent traversals) in %s\n", fo.out_dir.c_str());
   // 3. The policy.
-  std::printf("[3/4] training the A3C policy on the beta-DRAW latent (%s, %lld env steps, %d pass%s per rollout, lr %g)\n",
-              difficulty.c_str(), static_cast<long long>(policy_steps), preset.rollout_epochs,
-              preset.rollout_epochs == 1 ? "" : "es", preset.lr);
+  std::printf("[3/4] training the A3C policy on the beta-DRAW latent (%s, %lld env steps)\n", difficulty.c_str(),
+              static_cast<long long>(policy_steps));
   TrainPolicyOptions tp;
   tp.encoder = "draw";
   tp.encoder_checkpoint = td.out_path;
@@ -129,8 +125,6 @@ int cmd_run(int argc, char** argv) {
   tp.out_dir = out + "/policy-draw-" + difficulty;
   tp.total_steps = policy_steps;
   tp.envs_per_worker = preset.envs_per_worker;
-  tp.rollout_epochs = preset.rollout_epochs;
-  tp.lr = preset.lr;
   tp.seed = seed;
   train_policy(*client, tp);
   // 4. Evaluation and the table.
