@@ -45,9 +45,7 @@ TEST(ActorCriticLoss, ClipStopsThePolicyGradientPastTheTrustRegion) {
   const ActorCriticWeights w{0.0, 0.5, 0.2};
   // Env 0 (A = 2): the action became 1.5x as likely, past 1.2: clipped, no gradient, term -1.2 * 2.
   // Env 1 (A = -1): 0.9x, inside [0.8, 1.2]: unclipped, term -(0.9 * -1) with gradient 0.9.
-  const at::Tensor old_logp = torch::stack({r.logp.detach()[0] - std::log(1.5f), r.logp.detach()[0] - std::log(0.9f)}, 0)
-                                  .diagonal()
-                                  .unsqueeze(0);
+  const at::Tensor old_logp = r.logp.detach() - torch::tensor({{1.5f, 0.9f}}).log();
   at::Tensor loss = actor_critic_loss(r.logp, old_logp, r.entropy, r.values, r.advantages, r.returns, w);
   EXPECT_NEAR(loss.item<double>(), (-1.2 * 2 + 0.9 + 0.29) / 2, 1e-5);
   loss.backward();
