@@ -163,6 +163,37 @@ TEST(A3C, TrainLogRecordsThePolicyEntropyAndUpgradesAnOldHeader) {
   std::system(("rm -rf " + dir).c_str());
 }
 
+TEST(A3C, ResumeDropsLogRowsLoggedPastTheCheckpoint) {
+  const std::string dir = temp_dir(), log = dir + "/train_log.csv";
+  {
+    A3CTrainer first(small_config(5, dir), fresh_bundle(6), nullptr);
+    first.train(scripted_envs());  // checkpoint at 160 steps
+  }
+  // Rows a run logged after its last checkpoint before it was killed: those steps are trained
+  // again on resume, so they must not stay in the log beside the new ones.
+  const std::string lost_a = "91.00,288,9,300,0.1000,0.2000,100.0,1.0000";
+  const std::string lost_b = "92.00,416,13,400,0.1000,0.2000,100.0,1.0000";
+  {
+    std::ofstream out(log, std::ios::app);
+    out << lost_a << "\n" << lost_b << "\n";
+  }
+  A3CTrainer second(small_config(10, dir), fresh_bundle(6), nullptr);
+  second.train(scripted_envs());
+  const std::vector<std::string> lines = read_lines(log);
+  ASSERT_GE(lines.size(), 3u);
+  double previous_steps = -1;
+  for (size_t i = 1; i < lines.size(); ++i) {
+    EXPECT_NE(lines[i], lost_a);
+    EXPECT_NE(lines[i], lost_b);
+    const std::vector<double> row = csv_fields(lines[i]);
+    ASSERT_GE(row.size(), 2u) << lines[i];
+    EXPECT_GT(row[1], previous_steps) << "env steps go back at row " << i << ": " << lines[i];
+    previous_steps = row[1];
+  }
+  EXPECT_EQ(previous_steps, 320.0);
+  std::system(("rm -rf " + dir).c_str());
+}
+
 TEST(A3C, LinearScheduleAnnealsTheRateToZeroAtTheLastStep) {
   A3CConfig c = small_config(100, "");
   c.lr = 1e-3;

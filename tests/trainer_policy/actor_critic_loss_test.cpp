@@ -63,5 +63,39 @@ TEST(ActorCriticLoss, MismatchedShapesNameThem) {
   }
 }
 
+TEST(RolloutTerms, RecordsEntropyTakenLogProbabilityAndValuePerStep) {
+  RolloutTerms terms;
+  // Two steps of two envs over three actions; env 1 of step 0 is uniform.
+  const at::Tensor p0 = torch::tensor({{0.5f, 0.25f, 0.25f}, {1 / 3.0f, 1 / 3.0f, 1 / 3.0f}});
+  const at::Tensor p1 = torch::tensor({{0.1f, 0.2f, 0.7f}, {0.6f, 0.3f, 0.1f}});
+  terms.add(p0.log(), torch::tensor({{0}, {2}}, torch::kInt64), torch::tensor({0.4f, -0.2f}));
+  terms.add(p1.log(), torch::tensor({{2}, {1}}, torch::kInt64), torch::tensor({0.1f, 0.3f}));
+  const RolloutTerms::Stacked t = terms.stack();
+  ASSERT_EQ(t.logp_taken.sizes(), (std::vector<int64_t>{2, 2}));
+  EXPECT_NEAR(t.logp_taken[0][0].item<double>(), std::log(0.5), 1e-6);
+  EXPECT_NEAR(t.logp_taken[0][1].item<double>(), std::log(1 / 3.0), 1e-6);
+  EXPECT_NEAR(t.logp_taken[1][0].item<double>(), std::log(0.7), 1e-6);
+  EXPECT_NEAR(t.logp_taken[1][1].item<double>(), std::log(0.3), 1e-6);
+  EXPECT_NEAR(t.entropy[0][0].item<double>(), -(0.5 * std::log(0.5) + 0.5 * std::log(0.25)), 1e-6);
+  EXPECT_NEAR(t.entropy[0][1].item<double>(), std::log(3.0), 1e-6);
+  EXPECT_NEAR(t.values[1][1].item<double>(), 0.3, 1e-6);
+}
+
+TEST(RolloutTerms, BadShapesAndEmptyRolloutsNameTheProblem) {
+  RolloutTerms terms;
+  try {
+    terms.add(torch::zeros({2, 3}), torch::zeros({2}, torch::kInt64), torch::zeros({2}));
+    FAIL() << "actions without their [E, 1] column were accepted";
+  } catch (const c10::Error& e) {
+    EXPECT_NE(std::string(e.what()).find("actions [2]"), std::string::npos) << e.what();
+  }
+  try {
+    terms.stack();
+    FAIL() << "an empty rollout was stacked";
+  } catch (const c10::Error& e) {
+    EXPECT_NE(std::string(e.what()).find("no steps recorded"), std::string::npos) << e.what();
+  }
+}
+
 }  // namespace
 }  // namespace langground::trainer

@@ -9,6 +9,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <deque>
 #include <exception>
 #include <fstream>
@@ -160,24 +161,45 @@ LoadedArchive load_archive(const std::string& path) {
 constexpr const char* kTrainLogHeader =
     "wall_s,env_steps,updates,episodes,mean_reward,train_accuracy,steps_per_s,policy_entropy";
 
-// A run resumed from a log written before the entropy column existed: name the column in its
-// header (the old rows simply lack the last field) so the file reads as one table.
-void upgrade_log_header(const std::string& path) {
+// Readies a resumed run's log to be appended to. Rows past the checkpoint's env steps were logged
+// after its last checkpoint and are trained again from it: they go, or the log would hold those
+// steps twice (a run stopped by a kill, or by a second Ctrl-C). A log written before the entropy
+// column existed gets the column's name in its header (its rows simply lack the last field).
+void prepare_log_for_resume(const std::string& path, int64_t checkpoint_steps) {
   std::ifstream in(path);
   std::string header;
-  if (!in || !std::getline(in, header) || header == kTrainLogHeader ||
-      std::string(kTrainLogHeader).rfind(header, 0) != 0)
-    return;
-  std::ostringstream rest;
-  rest << in.rdbuf();
+  if (!in || !std::getline(in, header)) return;
+  bool changed = false;
+  if (header != kTrainLogHeader && std::string(kTrainLogHeader).rfind(header, 0) == 0) {
+    header = kTrainLogHeader;
+    changed = true;
+  }
+  std::string kept = header + "\n", row;
+  while (std::getline(in, row)) {
+    const size_t comma = row.find(',');
+    const long long steps = comma == std::string::npos ? 0 : std::atoll(row.c_str() + comma + 1);
+    if (steps > checkpoint_steps) {
+      changed = true;
+      continue;
+    }
+    kept += row + "\n";
+  }
   in.close();
-  sim::write_file_atomically(path, std::string(kTrainLogHeader) + "\n" + rest.str());
+  if (changed) sim::write_file_atomically(path, kept);
 }
 
 struct EpisodeRecord {
   double reward;
   bool success;
 };
+
+// What a replay needs to run a rollout's forward pass again under newer weights.
+struct StepInputs {
+  at::Tensor features, ids, steps, actions, mask;  // mask [E, 1]: 0 where the step ended an episode
+};
+
+// The recurrent state carried past a step: zeroed where the episode ended.
+RecurrentState carry(const RecurrentState& next, const at::Tensor& mask) { return {next.h * mask, next.c * mask}; }
 
 }  // namespace
 
@@ -252,6 +274,39 @@ struct A3CTrainer::Impl {
     opt->step();
   }
 
+  // Backpropagates one pass's loss through the worker's model and clips its gradients.
+  void backward_clipped(PolicyNet& local, const std::vector<at::Tensor>& local_params, const at::Tensor& loss) const {
+    loss.backward();
+    local.finish_backward();
+    torch::nn::utils::clip_grad_norm_(local_params, cfg.grad_clip);
+  }
+
+  // One replay of a stored rollout under the shared model's current weights, applied to it: the
+  // rollout's actions, advantages and returns, the policy term clipped against old_logp (the
+  // log-probabilities the actions were sampled with).
+  void replay(PolicyNet& local, const std::vector<at::Tensor>& local_params, std::vector<at::Tensor>& shared_params,
+              const InstructionTable& table, const std::vector<StepInputs>& inputs, const RecurrentState& start,
+              const at::Tensor& old_logp, const at::Tensor& advantages, const at::Tensor& returns) {
+    copy_parameters(local, *bundle.net);
+    local.zero_grad();
+    const at::Tensor ins = local.embed_instructions(table.tokens(), table.lengths());
+    RecurrentState s = start;
+    RolloutTerms terms;
+    local.begin_rollout(static_cast<int64_t>(inputs.size()), old_logp.size(1));
+    for (const StepInputs& in : inputs) {
+      PolicyStep out = local.step(in.features, ins.index_select(0, in.ids), in.steps, s);
+      terms.add(torch::log_softmax(out.logits, 1), in.actions, out.value);
+      s = carry(out.next, in.mask);
+    }
+    const RolloutTerms::Stacked t = terms.stack();
+    backward_clipped(local, local_params,
+                     actor_critic_loss(t.logp_taken, old_logp, t.entropy, t.values, advantages, returns, weights()));
+    std::lock_guard<std::mutex> lock(mu);
+    apply_gradients_locked(local_params, shared_params);
+  }
+
+  ActorCriticWeights weights() const { return {cfg.entropy_coef, cfg.value_coef, cfg.ratio_clip}; }
+
   void run_worker(int w, EnvBatch& envs);
 };
 
@@ -322,16 +377,12 @@ void A3CTrainer::Impl::run_worker(int w, EnvBatch& envs) {
       }
       return std::make_pair(ids, steps);
     };
-    // What a replay needs to run the rollout's forward pass again under newer weights.
-    struct StepInputs {
-      at::Tensor features, ids, steps, actions, mask;
-    };
     std::vector<StepInputs> inputs;
     const bool replays = cfg.rollout_epochs > 1;
     const RecurrentState rollout_start = state;
     auto [ids, steps] = id_of(*obs);
     at::Tensor ins_all = local->embed_instructions(table.tokens(), table.lengths());
-    std::vector<at::Tensor> logp_taken, entropies, value_t;
+    RolloutTerms terms;
     finished.clear();
     // Each observation is encoded once: the features of the step's result serve the next step
     // (or the bootstrap) too.
@@ -341,11 +392,8 @@ void A3CTrainer::Impl::run_worker(int w, EnvBatch& envs) {
       if (ins_all.size(0) < table.size()) ins_all = local->embed_instructions(table.tokens(), table.lengths());
       PolicyStep out = local->step(feats, ins_all.index_select(0, ids), steps, state);
       at::Tensor logp = torch::log_softmax(out.logits, 1);
-      at::Tensor probs = logp.exp();
-      entropies.push_back(-(probs * logp).sum(1));
-      at::Tensor a = torch::multinomial(probs.detach(), 1, false, gen);
-      logp_taken.push_back(logp.gather(1, a).squeeze(1));
-      value_t.push_back(out.value);
+      at::Tensor a = torch::multinomial(logp.detach().exp(), 1, false, gen);
+      terms.add(logp, a, out.value);
       auto acc = a.accessor<int64_t, 2>();
       for (int64_t e = 0; e < E; ++e) actions[e] = static_cast<int>(acc[e][0]);
       obs = &envs.step(actions);
@@ -362,7 +410,7 @@ void A3CTrainer::Impl::run_worker(int w, EnvBatch& envs) {
         }
       }
       if (replays) inputs.push_back({feats, ids, steps, a, mask});
-      state = {out.next.h * mask, out.next.c * mask};
+      state = carry(out.next, mask);
       std::tie(ids, steps) = id_of(*obs);
       feats = policy_features(*obs, encoder.get());
     }
@@ -373,9 +421,9 @@ void A3CTrainer::Impl::run_worker(int w, EnvBatch& envs) {
       if (ins_all.size(0) < table.size()) ins_all = local->embed_instructions(table.tokens(), table.lengths());
       bootstrap = local->step(feats, ins_all.index_select(0, ids), steps, state).value;
     }
-    at::Tensor V = torch::stack(value_t);  // [T, E]
+    const RolloutTerms::Stacked rollout = terms.stack();  // [T, E] each
     {
-      auto vd = V.detach().contiguous();
+      auto vd = rollout.values.detach().contiguous();
       std::memcpy(values.data(), vd.data_ptr<float>(), sizeof(float) * T * E);
     }
     auto boot = bootstrap.contiguous();
@@ -385,45 +433,19 @@ void A3CTrainer::Impl::run_worker(int w, EnvBatch& envs) {
                   advantages.data() + e);
     at::Tensor R = torch::from_blob(returns.data(), {T, E}).clone();
     at::Tensor A = torch::from_blob(advantages.data(), {T, E}).clone();
-    at::Tensor entropy = torch::stack(entropies);  // [T, E]
-    at::Tensor logp_rollout = torch::stack(logp_taken);
-    const ActorCriticWeights weights{cfg.entropy_coef, cfg.value_coef, cfg.ratio_clip};
-    auto learn = [&](const at::Tensor& loss) {
-      loss.backward();
-      local->finish_backward();
-      torch::nn::utils::clip_grad_norm_(local_params, cfg.grad_clip);
-    };
-    learn(actor_critic_loss(logp_rollout, at::Tensor(), entropy, V, A, R, weights));
+    backward_clipped(*local, local_params,
+                     actor_critic_loss(rollout.logp_taken, at::Tensor(), rollout.entropy, rollout.values, A, R, weights()));
     state = {state.h.detach(), state.c.detach()};  // truncated backpropagation through time
-    const double mean_entropy = entropy.detach().mean().item<double>();
+    const double mean_entropy = rollout.entropy.detach().mean().item<double>();
     {
       std::lock_guard<std::mutex> lock(mu);
       entropy_sum += mean_entropy;
       ++entropy_updates;
       apply_gradients_locked(local_params, shared_params);
     }
-    // Replays: the same rollout (inputs, actions, advantages, returns) under the updated weights,
-    // the policy term clipped against the probabilities the actions were sampled with.
-    const at::Tensor old_logp = logp_rollout.detach();
-    for (int pass = 1; pass < cfg.rollout_epochs && !stop.load(); ++pass) {
-      copy_parameters(*local, *bundle.net);
-      local->zero_grad();
-      at::Tensor ins = local->embed_instructions(table.tokens(), table.lengths());
-      RecurrentState s = rollout_start;
-      std::vector<at::Tensor> lp, ent, val;
-      local->begin_rollout(T, E);
-      for (const StepInputs& in : inputs) {
-        PolicyStep out = local->step(in.features, ins.index_select(0, in.ids), in.steps, s);
-        at::Tensor logp = torch::log_softmax(out.logits, 1);
-        ent.push_back(-(logp.exp() * logp).sum(1));
-        lp.push_back(logp.gather(1, in.actions).squeeze(1));
-        val.push_back(out.value);
-        s = {out.next.h * in.mask, out.next.c * in.mask};
-      }
-      learn(actor_critic_loss(torch::stack(lp), old_logp, torch::stack(ent), torch::stack(val), A, R, weights));
-      std::lock_guard<std::mutex> lock(mu);
-      apply_gradients_locked(local_params, shared_params);
-    }
+    const at::Tensor old_logp = rollout.logp_taken.detach();
+    for (int pass = 1; pass < cfg.rollout_epochs && !stop.load(); ++pass)
+      replay(*local, local_params, shared_params, table, inputs, rollout_start, old_logp, A, R);
 
     std::lock_guard<std::mutex> lock(mu);
     ++worker_updates[w];
@@ -489,7 +511,7 @@ TrainCounters A3CTrainer::train(const EnvBatchFactory& make_envs) {
   std::FILE* log = nullptr;
   if (!cfg.out_dir.empty()) {
     const bool fresh = m.bundle.counters.env_steps == 0;
-    if (!fresh) upgrade_log_header(m.path("train_log.csv"));
+    if (!fresh) prepare_log_for_resume(m.path("train_log.csv"), m.bundle.counters.env_steps);
     log = std::fopen(m.path("train_log.csv").c_str(), fresh ? "w" : "a");
     if (log && fresh) std::fprintf(log, "%s\n", kTrainLogHeader);
   }

@@ -27,4 +27,19 @@ at::Tensor actor_critic_loss(const at::Tensor& logp_taken, const at::Tensor& old
   return (policy - w.entropy * entropy.sum() + w.value * value_loss) / static_cast<double>(logp_taken.size(1));
 }
 
+void RolloutTerms::add(const at::Tensor& logp, const at::Tensor& actions, const at::Tensor& value) {
+  TORCH_CHECK(logp.dim() == 2 && actions.dim() == 2 && actions.size(1) == 1 && actions.size(0) == logp.size(0) &&
+                  value.dim() == 1 && value.size(0) == logp.size(0),
+              "RolloutTerms::add: expected logp [E, A], actions [E, 1], value [E], got logp ", logp.sizes(),
+              ", actions ", actions.sizes(), ", value ", value.sizes());
+  entropy_.push_back(-(logp.exp() * logp).sum(1));
+  logp_taken_.push_back(logp.gather(1, actions).squeeze(1));
+  values_.push_back(value);
+}
+
+RolloutTerms::Stacked RolloutTerms::stack() const {
+  TORCH_CHECK(!values_.empty(), "RolloutTerms::stack: no steps recorded");
+  return {torch::stack(logp_taken_), torch::stack(entropy_), torch::stack(values_)};
+}
+
 }  // namespace langground::trainer

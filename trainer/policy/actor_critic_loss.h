@@ -4,6 +4,8 @@
 
 #include <ATen/core/Tensor.h>
 
+#include <vector>
+
 namespace langground::trainer {
 
 struct ActorCriticWeights {
@@ -20,5 +22,23 @@ struct ActorCriticWeights {
 at::Tensor actor_critic_loss(const at::Tensor& logp_taken, const at::Tensor& old_logp, const at::Tensor& entropy,
                              const at::Tensor& values, const at::Tensor& advantages, const at::Tensor& returns,
                              const ActorCriticWeights& weights);
+
+// The per-step terms of one rollout's loss, gathered as its forward pass runs. A3C's pass (which
+// samples the actions) and each replay (which takes them from the rollout) both record here, so
+// the two passes compute their terms the same way.
+class RolloutTerms {
+ public:
+  // logp: the step's log-probabilities [E, A]; actions: the actions taken [E, 1] (int64);
+  // value: the critic's values [E].
+  void add(const at::Tensor& logp, const at::Tensor& actions, const at::Tensor& value);
+
+  struct Stacked {
+    at::Tensor logp_taken, entropy, values;  // [T, E], with the graph to the policy's weights
+  };
+  Stacked stack() const;
+
+ private:
+  std::vector<at::Tensor> logp_taken_, entropy_, values_;  // one [E] tensor per step
+};
 
 }  // namespace langground::trainer
