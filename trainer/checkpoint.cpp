@@ -80,6 +80,7 @@ void save_checkpoint(const std::string& path, const LatentModel& model,
   root.write("config", c10::IValue(model.config().to_json()));
   nlohmann::json progress = {{"epoch", p.epoch}, {"step", p.step},   {"beta", p.beta},
                              {"beta_warmup_epochs", p.beta_warmup_epochs},
+                             {"kl_capacity", p.kl_capacity}, {"capacity_epochs", p.capacity_epochs},
                              {"seed", p.seed},   {"batch", p.batch}, {"lr", p.lr},
                              {"data_checksum", p.data_checksum}};
   root.write("progress", c10::IValue(progress.dump()));
@@ -133,6 +134,8 @@ Checkpoint load_checkpoint(const std::string& path) {
     ck.progress.step = p.at("step").get<int64_t>();
     ck.progress.beta = p.at("beta").get<double>();
     ck.progress.beta_warmup_epochs = p.value("beta_warmup_epochs", 0.0);  // absent before warm-up existed
+    ck.progress.kl_capacity = p.value("kl_capacity", 0.0);                // ... and before the capacity
+    ck.progress.capacity_epochs = p.value("capacity_epochs", 0.0);
     ck.progress.seed = p.at("seed").get<uint64_t>();
     ck.progress.batch = p.at("batch").get<int64_t>();
     ck.progress.lr = p.at("lr").get<double>();

@@ -20,6 +20,8 @@ struct TrainProgress {
   int64_t step = 0;   // optimizer steps completed
   double beta = 1;
   double beta_warmup_epochs = 0;  // beta ramps up linearly from 0 over these epochs
+  double kl_capacity = 0;         // the KL target (nats), 0: none (TrainDrawOptions)
+  double capacity_epochs = 0;     // ... raised linearly from 0 over these epochs
   uint64_t seed = 0;
   int64_t batch = 64;
   double lr = 1e-3;

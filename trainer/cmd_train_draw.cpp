@@ -18,6 +18,9 @@ int cmd_train_draw(int argc, char** argv) {
       .required("out", "CKPT", "checkpoint file to write / resume")
       .flag("beta", "B", "weight of the KL term (the seed uses 1, 20, 50, 100)", "1")
       .flag("beta-warmup", "E", "epochs over which the KL weight grows linearly from 0 to beta", "0")
+      .flag("kl-capacity", "C", "KL target in nats per frame: the KL term becomes beta * |KL - C|, which keeps a "
+            "large beta from collapsing the latent (0: plain beta * KL)", "0")
+      .flag("capacity-epochs", "E", "epochs over which the KL target grows linearly from 0 to C", "0")
       .flag("epochs", "E", "total epochs", "1")
       .flag("batch", "N", "frames per step", "64")
       .flag("lr", "LR", "Adam learning rate", "1e-3")
@@ -35,6 +38,8 @@ int cmd_train_draw(int argc, char** argv) {
   o.out_path = args.str("out");
   o.beta = args.number("beta");
   o.beta_warmup_epochs = args.number("beta-warmup");
+  o.kl_capacity = args.number("kl-capacity");
+  o.capacity_epochs = args.number("capacity-epochs");
   o.epochs = args.integer("epochs");
   o.batch = args.integer("batch");
   o.lr = args.number("lr");
@@ -53,6 +58,9 @@ int cmd_train_draw(int argc, char** argv) {
   if (!(o.beta >= 0)) throw UsageError("--beta must be >= 0, got " + args.str("beta"));
   if (!(o.beta_warmup_epochs >= 0))
     throw UsageError("--beta-warmup must be >= 0 epochs, got " + args.str("beta-warmup"));
+  if (!(o.kl_capacity >= 0)) throw UsageError("--kl-capacity must be >= 0 nats, got " + args.str("kl-capacity"));
+  if (!(o.capacity_epochs >= 0))
+    throw UsageError("--capacity-epochs must be >= 0 epochs, got " + args.str("capacity-epochs"));
   init_torch_runtime(int(args.integer("threads")));
   const TrainDrawResult r = train_draw(o);
   std::fprintf(stderr, "train-draw: %lld epochs done (%lld this run), %lld steps, last loss %.3f, %.0f frames/s\n",

@@ -12,9 +12,10 @@ at::Tensor kl_to_standard_normal(const at::Tensor& mu, const at::Tensor& log_sig
   return (0.5 * (mu * mu + at::exp(2 * log_sigma)) - log_sigma - 0.5).sum(-1);
 }
 
-LossTerms loss_terms(const ModelOutput& out, double beta) {
+LossTerms loss_terms(const ModelOutput& out, double beta, double capacity) {
   at::Tensor recon = out.recon.mean();
   at::Tensor kl = out.kl.sum(1).mean();
+  if (capacity > 0) return {recon + beta * (kl - capacity).abs(), recon, kl};
   return {recon + beta * kl, recon, kl};
 }
 

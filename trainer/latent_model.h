@@ -54,10 +54,13 @@ std::shared_ptr<LatentModel> make_model(const ModelConfig& config);
 // 0.5 * sum_j (mu_j^2 + sigma_j^2 - log sigma_j^2 - 1) over the last dimension.
 at::Tensor kl_to_standard_normal(const at::Tensor& mu, const at::Tensor& log_sigma);
 
-// Per-frame means over the batch: recon + beta * sum_t KL_t.
+// Per-frame means over the batch: recon + beta * KL, KL = sum_t KL_t. With a capacity C > 0 the
+// KL term is beta * |KL - C| instead (Burgess et al. 2018, "Understanding disentangling in
+// beta-VAE"): a large beta then holds the latent's information near C nats rather than pressing
+// it to 0, so the posterior cannot collapse onto the prior; C is raised over training.
 struct LossTerms {
   at::Tensor loss, recon, kl;
 };
-LossTerms loss_terms(const ModelOutput& out, double beta);
+LossTerms loss_terms(const ModelOutput& out, double beta, double capacity = 0);
 
 }  // namespace langground::trainer

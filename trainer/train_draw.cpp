@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <numeric>
 #include <random>
+#include <sstream>
 #include <stdexcept>
 #include <vector>
 
@@ -54,11 +55,27 @@ std::string format_beta(double beta) {
 
 bool same_shape(const ModelConfig& a, const ModelConfig& b) { return a.to_json() == b.to_json(); }
 
+// The settings a resumed run must share with its checkpoint (compared exactly).
+bool same_settings(const TrainProgress& a, const TrainProgress& b) {
+  return a.beta == b.beta && a.beta_warmup_epochs == b.beta_warmup_epochs && a.kl_capacity == b.kl_capacity &&
+         a.capacity_epochs == b.capacity_epochs && a.seed == b.seed && a.batch == b.batch && a.lr == b.lr &&
+         a.data_checksum == b.data_checksum;
+}
+
+// Those settings in words, for the refusal message.
+std::string training_settings(const TrainProgress& p) {
+  std::ostringstream s;
+  s << "beta " << p.beta << " (warm-up " << p.beta_warmup_epochs << " epochs), KL capacity " << p.kl_capacity
+    << " nats (over " << p.capacity_epochs << " epochs), seed " << p.seed << ", batch " << p.batch << ", lr "
+    << p.lr << " on data " << p.data_checksum;
+  return s.str();
+}
+
 }  // namespace
 
-double warmed_up_beta(double beta, double warmup_steps, int64_t step) {
-  if (!(warmup_steps > 0)) return beta;
-  return beta * std::min(1.0, double(step + 1) / warmup_steps);
+double ramped(double target, double ramp_steps, int64_t step) {
+  if (!(ramp_steps > 0)) return target;
+  return target * std::min(1.0, double(step + 1) / ramp_steps);
 }
 
 TrainDrawResult train_draw(const TrainDrawOptions& o) {
@@ -69,6 +86,10 @@ TrainDrawResult train_draw(const TrainDrawOptions& o) {
   if (!(o.beta_warmup_epochs >= 0))
     throw std::invalid_argument("train-draw: --beta-warmup must be >= 0 epochs, got " +
                                 std::to_string(o.beta_warmup_epochs));
+  if (!(o.kl_capacity >= 0) || !(o.capacity_epochs >= 0))
+    throw std::invalid_argument("train-draw: --kl-capacity and --capacity-epochs must be >= 0, got " +
+                                std::to_string(o.kl_capacity) + " nats over " + std::to_string(o.capacity_epochs) +
+                                " epochs");
   if (o.out_path.empty()) throw std::invalid_argument("train-draw: --out is empty");
   const fs::path out_dir = fs::absolute(o.out_path).parent_path();
   if (!fs::is_directory(out_dir))
@@ -92,17 +113,19 @@ TrainDrawResult train_draw(const TrainDrawOptions& o) {
       throw std::runtime_error("train-draw: " + o.out_path + " holds a different model (" +
                                ck.model->config().to_json() + ", asked for " + config.to_json() +
                                "); pass another --out to start a new run");
-    if (ck.progress.beta != o.beta || ck.progress.beta_warmup_epochs != o.beta_warmup_epochs ||
-        ck.progress.data_checksum != checksum ||
-        ck.progress.seed != o.seed || ck.progress.batch != o.batch || ck.progress.lr != o.lr)
-      throw std::runtime_error(
-          "train-draw: " + o.out_path + " was trained with beta " + std::to_string(ck.progress.beta) +
-          " (warm-up " + std::to_string(ck.progress.beta_warmup_epochs) + " epochs), seed " + std::to_string(ck.progress.seed) + ", batch " + std::to_string(ck.progress.batch) +
-          ", lr " + std::to_string(ck.progress.lr) + " on data " + ck.progress.data_checksum +
-          "; this run asks for beta " + std::to_string(o.beta) + " (warm-up " +
-          std::to_string(o.beta_warmup_epochs) + " epochs), seed " + std::to_string(o.seed) +
-          ", batch " + std::to_string(o.batch) + ", lr " + std::to_string(o.lr) + " on data " +
-          checksum + "; pass another --out to start a new run");
+    TrainProgress asked = ck.progress;  // the stored counters with this run's settings
+    asked.beta = o.beta;
+    asked.beta_warmup_epochs = o.beta_warmup_epochs;
+    asked.kl_capacity = o.kl_capacity;
+    asked.capacity_epochs = o.capacity_epochs;
+    asked.seed = o.seed;
+    asked.batch = o.batch;
+    asked.lr = o.lr;
+    asked.data_checksum = checksum;
+    if (!same_settings(asked, ck.progress))
+      throw std::runtime_error("train-draw: " + o.out_path + " was trained with " + training_settings(ck.progress) +
+                               "; this run asks for " + training_settings(asked) +
+                               "; pass another --out to start a new run");
     model = ck.model;
     progress = ck.progress;
     resumed = true;
@@ -111,6 +134,8 @@ TrainDrawResult train_draw(const TrainDrawOptions& o) {
     model = make_model(config);
     progress.beta = o.beta;
     progress.beta_warmup_epochs = o.beta_warmup_epochs;
+    progress.kl_capacity = o.kl_capacity;
+    progress.capacity_epochs = o.capacity_epochs;
     progress.seed = o.seed;
     progress.batch = o.batch;
     progress.lr = o.lr;
@@ -167,8 +192,9 @@ TrainDrawResult train_draw(const TrainDrawOptions& o) {
       x.copy_(batch_u8.narrow(0, 0, count)).mul_(1.0f / 255.0f);
 
       const ModelOutput out = model->forward(x, noise);
-      const double beta = warmed_up_beta(o.beta, o.beta_warmup_epochs * steps_per_epoch, progress.step);
-      const LossTerms terms = loss_terms(out, beta);
+      const double beta = ramped(o.beta, o.beta_warmup_epochs * steps_per_epoch, progress.step);
+      const double capacity = ramped(o.kl_capacity, o.capacity_epochs * steps_per_epoch, progress.step);
+      const LossTerms terms = loss_terms(out, beta, capacity);
       optimizer.zero_grad();
       terms.loss.backward();
       model->finish_backward();
@@ -188,10 +214,10 @@ TrainDrawResult train_draw(const TrainDrawOptions& o) {
             double(epochs_to_run) * double(n) - double(frames_this_run);
         std::fprintf(stderr,
                      "\repoch %lld/%lld step %lld/%lld loss %.2f (recon %.2f kl %.2f) "
-                     "beta %g %.0f frames/s ETA %s   ",
+                     "beta %g C %.1f %.0f frames/s ETA %s   ",
                      (long long)epoch, (long long)o.epochs, (long long)(s + 1),
                      (long long)steps_per_epoch, terms.loss.item<double>(),
-                     terms.recon.item<double>(), terms.kl.item<double>(), beta, fps,
+                     terms.recon.item<double>(), terms.kl.item<double>(), beta, capacity, fps,
                      hms(frames_left / std::max(fps, 1e-9)).c_str());
       }
     }
@@ -202,7 +228,8 @@ TrainDrawResult train_draw(const TrainDrawOptions& o) {
                     double(n) / std::max(epoch_s, 1e-9)});
     write_loss_csv(loss_csv_path(o.out_path), rows);
     plot_loss_png(loss_png_path(o.out_path), rows, o.beta,
-                  config.kind + " beta=" + format_beta(o.beta) + " (" +
+                  config.kind + " beta=" + format_beta(o.beta) +
+                      (o.kl_capacity > 0 ? " C=" + format_beta(o.kl_capacity) + " nats" : "") + " (" +
                       std::to_string(n) + " frames)");
     if (o.progress) std::fputc('\n', stderr);
     result.epochs_run++;

@@ -21,6 +21,11 @@ struct TrainDrawOptions {
   // A large beta applied from the first step lets the posterior collapse onto the prior before
   // the decoder has learned to use the latent; the warm-up gives it that time.
   double beta_warmup_epochs = 0;
+  // The KL target in nats per frame (loss_terms' capacity), raised linearly from 0 to kl_capacity
+  // over capacity_epochs (0: the full target from the start); kl_capacity 0 is the plain beta-VAE
+  // objective.
+  double kl_capacity = 0;
+  double capacity_epochs = 0;
   int64_t epochs = 1;
   int64_t batch = 64;
   double lr = 1e-3;
@@ -38,8 +43,9 @@ struct TrainDrawResult {
 
 TrainDrawResult train_draw(const TrainDrawOptions& options);
 
-// The KL weight of optimizer step `step` (0-based) under a linear warm-up of `warmup_steps`.
-double warmed_up_beta(double beta, double warmup_steps, int64_t step);
+// The value of a linear ramp to `target` over `ramp_steps` at optimizer step `step` (0-based): the
+// KL weight under its warm-up, the KL capacity under its schedule. No ramp (<= 0): the target.
+double ramped(double target, double ramp_steps, int64_t step);
 
 // Where the loss curve of a checkpoint goes: "run/draw.pt" -> "run/draw.loss.csv" / ".png".
 std::string loss_csv_path(const std::string& checkpoint);

@@ -135,12 +135,58 @@ TEST(Checkpoint, ResumedTrainingIsIdenticalToUninterrupted) {
   EXPECT_NE(msg.find("another --out"), std::string::npos) << msg;
 }
 
-TEST(TrainDraw, BetaWarmupRampsLinearlyThenHolds) {
-  EXPECT_DOUBLE_EQ(warmed_up_beta(20, 0, 0), 20);  // no warm-up
-  EXPECT_DOUBLE_EQ(warmed_up_beta(20, 4, 0), 5);
-  EXPECT_DOUBLE_EQ(warmed_up_beta(20, 4, 1), 10);
-  EXPECT_DOUBLE_EQ(warmed_up_beta(20, 4, 3), 20);
-  EXPECT_DOUBLE_EQ(warmed_up_beta(20, 4, 100), 20);
+TEST(TrainDraw, RampsRiseLinearlyThenHold) {
+  EXPECT_DOUBLE_EQ(ramped(20, 0, 0), 20);  // no ramp
+  EXPECT_DOUBLE_EQ(ramped(20, 4, 0), 5);
+  EXPECT_DOUBLE_EQ(ramped(20, 4, 1), 10);
+  EXPECT_DOUBLE_EQ(ramped(20, 4, 3), 20);
+  EXPECT_DOUBLE_EQ(ramped(20, 4, 100), 20);
+}
+
+TEST(TrainDraw, CapacityTermPullsTheKlTowardItsTarget) {
+  ModelOutput out;
+  out.recon = torch::tensor({100.0f, 102.0f});  // per frame
+  out.kl = torch::tensor({{1.0f, 2.0f}, {2.0f, 1.0f}}).requires_grad_(true);  // [B, steps]: KL 3 per frame
+  const LossTerms plain = loss_terms(out, 20);
+  EXPECT_NEAR(plain.loss.item<double>(), 101 + 20 * 3, 1e-4);
+  const LossTerms below = loss_terms(out, 20, 10);  // KL under its target: the term pushes it up
+  EXPECT_NEAR(below.loss.item<double>(), 101 + 20 * 7, 1e-4);
+  EXPECT_NEAR(below.kl.item<double>(), 3, 1e-6);
+  below.loss.backward();
+  EXPECT_NEAR(out.kl.grad()[0][0].item<double>(), -20.0 / 2, 1e-5);  // -beta / batch
+  out.kl.mutable_grad().zero_();
+  loss_terms(out, 20, 1).loss.backward();  // over it: pushed down as by the plain term
+  EXPECT_NEAR(out.kl.grad()[0][0].item<double>(), 20.0 / 2, 1e-5);
+}
+
+TEST(TrainDraw, CapacityKeepsALargeBetaFromEmptyingTheLatent) {
+  TempDir tmp;
+  testing::write_synthetic_dataset(tmp.path + "/d", 12);
+  TrainDrawOptions plain = tiny_options(tmp.path + "/d", tmp.path + "/plain.pt");
+  plain.beta = 50;
+  plain.epochs = 10;
+  train_draw(plain);
+  TrainDrawOptions held = plain;
+  held.out_path = tmp.path + "/held.pt";
+  held.kl_capacity = 8;
+  held.capacity_epochs = 4;
+  train_draw(held);
+  const double kl_plain = read_loss_csv(loss_csv_path(plain.out_path)).back().kl;
+  const double kl_held = read_loss_csv(loss_csv_path(held.out_path)).back().kl;
+  EXPECT_LT(kl_plain, 1.0) << "beta 50 without a target should press the KL toward 0";
+  EXPECT_NEAR(kl_held, 8, 2.5) << "the target should hold the KL near 8 nats";
+  EXPECT_DOUBLE_EQ(load_checkpoint(held.out_path).progress.kl_capacity, 8);
+  // A resume with another target is refused, naming both.
+  TrainDrawOptions other = held;
+  other.epochs = 11;
+  other.kl_capacity = 4;
+  const std::string msg = error_of([&] { train_draw(other); });
+  EXPECT_NE(msg.find("KL capacity 8 nats"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("KL capacity 4 nats"), std::string::npos) << msg;
+  TrainDrawOptions bad = plain;
+  bad.out_path = tmp.path + "/bad.pt";
+  bad.kl_capacity = -1;
+  EXPECT_NE(error_of([&] { train_draw(bad); }).find("--kl-capacity"), std::string::npos);
 }
 
 TEST(TrainDraw, WarmupIsRecordedAndAResumeWithAnotherIsRefused) {
