@@ -105,7 +105,16 @@ TrainDrawResult train_draw(const TrainDrawOptions& o) {
   const std::string checksum = checksum_hex(info.checksum);
 
   std::shared_ptr<LatentModel> model;
-  TrainProgress progress;
+  TrainProgress asked;  // this run's settings, counters at 0
+  asked.beta = o.beta;
+  asked.beta_warmup_epochs = o.beta_warmup_epochs;
+  asked.kl_capacity = o.kl_capacity;
+  asked.capacity_epochs = o.capacity_epochs;
+  asked.seed = o.seed;
+  asked.batch = o.batch;
+  asked.lr = o.lr;
+  asked.data_checksum = checksum;
+  TrainProgress progress = asked;
   bool resumed = false;
   if (fs::exists(o.out_path)) {
     Checkpoint ck = load_checkpoint(o.out_path);
@@ -113,15 +122,6 @@ TrainDrawResult train_draw(const TrainDrawOptions& o) {
       throw std::runtime_error("train-draw: " + o.out_path + " holds a different model (" +
                                ck.model->config().to_json() + ", asked for " + config.to_json() +
                                "); pass another --out to start a new run");
-    TrainProgress asked = ck.progress;  // the stored counters with this run's settings
-    asked.beta = o.beta;
-    asked.beta_warmup_epochs = o.beta_warmup_epochs;
-    asked.kl_capacity = o.kl_capacity;
-    asked.capacity_epochs = o.capacity_epochs;
-    asked.seed = o.seed;
-    asked.batch = o.batch;
-    asked.lr = o.lr;
-    asked.data_checksum = checksum;
     if (!same_settings(asked, ck.progress))
       throw std::runtime_error("train-draw: " + o.out_path + " was trained with " + training_settings(ck.progress) +
                                "; this run asks for " + training_settings(asked) +
@@ -132,14 +132,6 @@ TrainDrawResult train_draw(const TrainDrawOptions& o) {
   } else {
     torch::manual_seed(o.seed);
     model = make_model(config);
-    progress.beta = o.beta;
-    progress.beta_warmup_epochs = o.beta_warmup_epochs;
-    progress.kl_capacity = o.kl_capacity;
-    progress.capacity_epochs = o.capacity_epochs;
-    progress.seed = o.seed;
-    progress.batch = o.batch;
-    progress.lr = o.lr;
-    progress.data_checksum = checksum;
   }
   model->train();
   torch::optim::Adam optimizer(model->parameters(), torch::optim::AdamOptions(o.lr));
