@@ -61,6 +61,9 @@ int cmd_train_draw(int argc, char** argv) {
   if (!(o.kl_capacity >= 0)) throw UsageError("--kl-capacity must be >= 0 nats, got " + args.str("kl-capacity"));
   if (!(o.capacity_epochs >= 0))
     throw UsageError("--capacity-epochs must be >= 0 epochs, got " + args.str("capacity-epochs"));
+  if (o.capacity_epochs > 0 && o.kl_capacity == 0)
+    throw UsageError("--capacity-epochs " + args.str("capacity-epochs") + " ramps a KL target that is not set: "
+                     "pass --kl-capacity C too");
   init_torch_runtime(int(args.integer("threads")));
   const TrainDrawResult r = train_draw(o);
   std::fprintf(stderr, "train-draw: %lld epochs done (%lld this run), %lld steps, last loss %.3f, %.0f frames/s\n",

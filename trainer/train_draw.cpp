@@ -7,6 +7,7 @@
 #include <cstring>
 #include <filesystem>
 #include <numeric>
+#include <iomanip>
 #include <random>
 #include <sstream>
 #include <stdexcept>
@@ -65,7 +66,7 @@ bool same_settings(const TrainProgress& a, const TrainProgress& b) {
 // Those settings in words, for the refusal message.
 std::string training_settings(const TrainProgress& p) {
   std::ostringstream s;
-  s << "beta " << p.beta << " (warm-up " << p.beta_warmup_epochs << " epochs), KL capacity " << p.kl_capacity
+  s << std::setprecision(12) << "beta " << p.beta << " (warm-up " << p.beta_warmup_epochs << " epochs), KL capacity " << p.kl_capacity
     << " nats (over " << p.capacity_epochs << " epochs), seed " << p.seed << ", batch " << p.batch << ", lr "
     << p.lr << " on data " << p.data_checksum;
   return s.str();

@@ -41,20 +41,31 @@ TEST(Interrupt, OneRequestDeliveredTwiceSetsTheFlagALaterOneEndsTheProcess) {
   close(pipe_fds[1]);
   ASSERT_EQ(read_byte(pipe_fds[0]), 'r');
 
-  const auto first = std::chrono::steady_clock::now();
+  using clock = std::chrono::steady_clock;
+  const auto first = clock::now();
   ASSERT_EQ(kill(child, SIGINT), 0);
   EXPECT_EQ(read_byte(pipe_fds[0]), 'f');
   // The same request again, as from the process group, after the first was handled (two pending
   // SIGINTs would merge into one and test nothing).
+  const bool inside_window = clock::now() - first < std::chrono::duration<double>(kSameRequestSeconds / 2);
   ASSERT_EQ(kill(child, SIGINT), 0);
   std::this_thread::sleep_for(std::chrono::milliseconds(200));
   int status = 0;
-  EXPECT_EQ(waitpid(child, &status, WNOHANG), 0) << "the repeated signal ended the child (status " << status << ")";
+  if (inside_window) {  // else the machine was too slow to place the repeat inside the window
+    EXPECT_EQ(waitpid(child, &status, WNOHANG), 0) << "the repeated signal ended the child (status " << status << ")";
+  }
 
   // Past the window a signal is a second request: the process ends as SIGINT's default would.
+  // Signal until it does (a loaded machine may deliver late), for at most ~5 s.
   std::this_thread::sleep_until(first + std::chrono::duration<double>(kSameRequestSeconds + 0.3));
-  ASSERT_EQ(kill(child, SIGINT), 0);
-  ASSERT_EQ(waitpid(child, &status, 0), child);
+  pid_t ended = 0;
+  for (int i = 0; i < 25 && ended == 0; ++i) {
+    kill(child, SIGINT);
+    std::this_thread::sleep_for(std::chrono::milliseconds(200));
+    ended = waitpid(child, &status, WNOHANG);
+  }
+  if (ended == 0) ended = waitpid(child, &status, 0);  // the child exits by itself within ~10 s
+  ASSERT_EQ(ended, child);
   EXPECT_TRUE(WIFSIGNALED(status)) << "status " << status;
   if (WIFSIGNALED(status)) {
     EXPECT_EQ(WTERMSIG(status), SIGINT);

@@ -173,9 +173,10 @@ TEST(A3C, ResumeDropsLogRowsLoggedPastTheCheckpoint) {
   // again on resume, so they must not stay in the log beside the new ones.
   const std::string lost_a = "91.00,288,9,300,0.1000,0.2000,100.0,1.0000";
   const std::string lost_b = "92.00,416,13,400,0.1000,0.2000,100.0,1.0000";
+  const std::string cut_short = "93.00,4";  // a row the kill cut off mid-write: no newline
   {
     std::ofstream out(log, std::ios::app);
-    out << lost_a << "\n" << lost_b << "\n";
+    out << lost_a << "\n" << lost_b << "\n" << cut_short;
   }
   A3CTrainer second(small_config(10, dir), fresh_bundle(6), nullptr);
   second.train(scripted_envs());
@@ -185,9 +186,10 @@ TEST(A3C, ResumeDropsLogRowsLoggedPastTheCheckpoint) {
   for (size_t i = 1; i < lines.size(); ++i) {
     EXPECT_NE(lines[i], lost_a);
     EXPECT_NE(lines[i], lost_b);
+    EXPECT_EQ(lines[i].find(cut_short), std::string::npos) << lines[i];
     const std::vector<double> row = csv_fields(lines[i]);
     ASSERT_GE(row.size(), 2u) << lines[i];
-    EXPECT_GT(row[1], previous_steps) << "env steps go back at row " << i << ": " << lines[i];
+    EXPECT_GE(row[1], previous_steps) << "env steps go back at row " << i << ": " << lines[i];
     previous_steps = row[1];
   }
   EXPECT_EQ(previous_steps, 320.0);

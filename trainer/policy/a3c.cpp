@@ -176,9 +176,13 @@ void prepare_log_for_resume(const std::string& path, int64_t checkpoint_steps) {
   }
   std::string kept = header + "\n", row;
   while (std::getline(in, row)) {
+    // A row is kept if it is whole (a process killed mid-write leaves a last line without its
+    // newline) and its env steps, the second field, parse and lie within the checkpoint.
+    const bool whole = !in.eof();
     const size_t comma = row.find(',');
-    const long long steps = comma == std::string::npos ? 0 : std::atoll(row.c_str() + comma + 1);
-    if (steps > checkpoint_steps) {
+    char* end = nullptr;
+    const long long steps = comma == std::string::npos ? -1 : std::strtoll(row.c_str() + comma + 1, &end, 10);
+    if (!whole || steps < 0 || end == row.c_str() + comma + 1 || *end != ',' || steps > checkpoint_steps) {
       changed = true;
       continue;
     }
@@ -199,7 +203,7 @@ struct StepInputs {
 };
 
 // The recurrent state carried past a step: zeroed where the episode ended.
-RecurrentState carry(const RecurrentState& next, const at::Tensor& mask) { return {next.h * mask, next.c * mask}; }
+RecurrentState carried_state(const RecurrentState& next, const at::Tensor& mask) { return {next.h * mask, next.c * mask}; }
 
 }  // namespace
 
@@ -296,16 +300,17 @@ struct A3CTrainer::Impl {
     for (const StepInputs& in : inputs) {
       PolicyStep out = local.step(in.features, ins.index_select(0, in.ids), in.steps, s);
       terms.add(torch::log_softmax(out.logits, 1), in.actions, out.value);
-      s = carry(out.next, in.mask);
+      s = carried_state(out.next, in.mask);
     }
     const RolloutTerms::Stacked t = terms.stack();
     backward_clipped(local, local_params,
-                     actor_critic_loss(t.logp_taken, old_logp, t.entropy, t.values, advantages, returns, weights()));
+                     actor_critic_loss(t.logp_taken, old_logp, t.entropy, t.values, advantages, returns,
+                                       loss_weights()));
     std::lock_guard<std::mutex> lock(mu);
     apply_gradients_locked(local_params, shared_params);
   }
 
-  ActorCriticWeights weights() const { return {cfg.entropy_coef, cfg.value_coef, cfg.ratio_clip}; }
+  ActorCriticWeights loss_weights() const { return {cfg.entropy_coef, cfg.value_coef, cfg.ratio_clip}; }
 
   void run_worker(int w, EnvBatch& envs);
 };
@@ -410,7 +415,7 @@ void A3CTrainer::Impl::run_worker(int w, EnvBatch& envs) {
         }
       }
       if (replays) inputs.push_back({feats, ids, steps, a, mask});
-      state = carry(out.next, mask);
+      state = carried_state(out.next, mask);
       std::tie(ids, steps) = id_of(*obs);
       feats = policy_features(*obs, encoder.get());
     }
@@ -434,7 +439,8 @@ void A3CTrainer::Impl::run_worker(int w, EnvBatch& envs) {
     at::Tensor R = torch::from_blob(returns.data(), {T, E}).clone();
     at::Tensor A = torch::from_blob(advantages.data(), {T, E}).clone();
     backward_clipped(*local, local_params,
-                     actor_critic_loss(rollout.logp_taken, at::Tensor(), rollout.entropy, rollout.values, A, R, weights()));
+                     actor_critic_loss(rollout.logp_taken, at::Tensor(), rollout.entropy, rollout.values, A, R,
+                                       loss_weights()));
     state = {state.h.detach(), state.c.detach()};  // truncated backpropagation through time
     const double mean_entropy = rollout.entropy.detach().mean().item<double>();
     {

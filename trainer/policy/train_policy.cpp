@@ -30,9 +30,9 @@ std::string fixed3(double v) {
 std::string derived_label(const std::string& encoder, const std::string& ckpt) {
   if (encoder == "conv") return "A3C-GA";
   std::ostringstream m;
-  const double beta = load_checkpoint(ckpt).progress.beta;
-  if (encoder == "vae") m << "VAE, beta = " << beta;
-  else m << "beta-DRAW, beta = " << beta;
+  const TrainProgress p = load_checkpoint(ckpt).progress;
+  m << (encoder == "vae" ? "VAE" : "beta-DRAW") << ", beta = " << p.beta;
+  if (p.kl_capacity > 0) m << ", KL capacity " << p.kl_capacity << " nats";
   return m.str();
 }
 
