@@ -52,8 +52,7 @@ void write_loss_csv(const std::string& path, const std::vector<LossRow>& rows) {
   write_file_atomically(path, out.str());
 }
 
-void plot_loss_png(const std::string& path, const std::vector<LossRow>& rows, double beta,
-                   const std::string& title) {
+void plot_loss_png(const std::string& path, const std::vector<LossRow>& rows, const std::string& title) {
   const int W = 800, H = 500, left = 80, right = 20, top = 40, bottom = 50;
   cv::Mat img(H, W, CV_8UC3, cv::Scalar(255, 255, 255));
   cv::putText(img, title, {left, 25}, cv::FONT_HERSHEY_SIMPLEX, 0.6, {0, 0, 0}, 1, cv::LINE_AA);
@@ -63,12 +62,12 @@ void plot_loss_png(const std::string& path, const std::vector<LossRow>& rows, do
     const char* name;
     cv::Scalar color;
     std::vector<double> y;
-  } series[3] = {{"loss", {200, 60, 0}, {}}, {"recon", {0, 140, 0}, {}}, {"beta*KL", {0, 0, 200}, {}}};
+  } series[3] = {{"loss", {200, 60, 0}, {}}, {"recon", {0, 140, 0}, {}}, {"KL term", {0, 0, 200}, {}}};
   double lo = 1e300, hi = -1e300;
   for (const LossRow& r : rows) {
     series[0].y.push_back(r.loss);
     series[1].y.push_back(r.recon);
-    series[2].y.push_back(beta * r.kl);
+    series[2].y.push_back(r.loss - r.recon);
   }
   for (auto& s : series)
     for (double& v : s.y) {

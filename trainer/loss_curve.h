@@ -20,9 +20,9 @@ struct LossRow {
 std::vector<LossRow> read_loss_csv(const std::string& path);
 // Writes path atomically (temporary file + rename).
 void write_loss_csv(const std::string& path, const std::vector<LossRow>& rows);
-// Loss, reconstruction and beta*KL against epoch, log-scaled y axis.
-void plot_loss_png(const std::string& path, const std::vector<LossRow>& rows, double beta,
-                   const std::string& title);
+// Loss, reconstruction and the KL term (loss - reconstruction: beta * KL, or beta * |KL - C| with a
+// capacity, as weighted during each epoch) against epoch, log-scaled y axis.
+void plot_loss_png(const std::string& path, const std::vector<LossRow>& rows, const std::string& title);
 
 // Crash-safe writes (temp file + fsync + rename), shared with the server.
 using sim::write_file_atomically;

@@ -220,7 +220,7 @@ TrainDrawResult train_draw(const TrainDrawOptions& o) {
     rows.push_back({epoch, progress.step, sum_loss / n, sum_recon / n, sum_kl / n,
                     double(n) / std::max(epoch_s, 1e-9)});
     write_loss_csv(loss_csv_path(o.out_path), rows);
-    plot_loss_png(loss_png_path(o.out_path), rows, o.beta,
+    plot_loss_png(loss_png_path(o.out_path), rows,
                   config.kind + " beta=" + format_beta(o.beta) +
                       (o.kl_capacity > 0 ? " C=" + format_beta(o.kl_capacity) + " nats" : "") + " (" +
                       std::to_string(n) + " frames)");
