@@ -4,6 +4,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 
 #include <ATen/CPUGeneratorImpl.h>
 #include <gtest/gtest.h>
@@ -43,6 +44,13 @@ std::string error_of(const std::function<void()>& f) {
     return e.what();
   }
   return "";
+}
+
+// The error of rerunning `base`'s command with `change` applied (resume with other settings, or a
+// bad value); "" if it ran.
+std::string error_with(TrainDrawOptions base, const std::function<void(TrainDrawOptions&)>& change) {
+  change(base);
+  return error_of([&] { train_draw(base); });
 }
 
 void expect_same_parameters(LatentModel& a, LatentModel& b) {
@@ -177,16 +185,17 @@ TEST(TrainDraw, CapacityKeepsALargeBetaFromEmptyingTheLatent) {
   EXPECT_NEAR(kl_held, 8, 2.5) << "the target should hold the KL near 8 nats";
   EXPECT_DOUBLE_EQ(load_checkpoint(held.out_path).progress.kl_capacity, 8);
   // A resume with another target is refused, naming both.
-  TrainDrawOptions other = held;
-  other.epochs = 11;
-  other.kl_capacity = 4;
-  const std::string msg = error_of([&] { train_draw(other); });
+  const std::string msg = error_with(held, [](TrainDrawOptions& o) {
+    o.epochs = 11;
+    o.kl_capacity = 4;
+  });
   EXPECT_NE(msg.find("KL capacity 8 nats"), std::string::npos) << msg;
   EXPECT_NE(msg.find("KL capacity 4 nats"), std::string::npos) << msg;
-  TrainDrawOptions bad = plain;
-  bad.out_path = tmp.path + "/bad.pt";
-  bad.kl_capacity = -1;
-  EXPECT_NE(error_of([&] { train_draw(bad); }).find("--kl-capacity"), std::string::npos);
+  EXPECT_NE(error_with(plain, [&](TrainDrawOptions& o) {
+              o.out_path = tmp.path + "/bad.pt";
+              o.kl_capacity = -1;
+            }).find("--kl-capacity"),
+            std::string::npos);
 }
 
 TEST(TrainDraw, WarmupIsRecordedAndAResumeWithAnotherIsRefused) {
@@ -202,15 +211,16 @@ TEST(TrainDraw, WarmupIsRecordedAndAResumeWithAnotherIsRefused) {
   const auto rows = read_loss_csv(loss_csv_path(o.out_path));
   ASSERT_EQ(rows.size(), 1u);
   EXPECT_LT(rows[0].loss, rows[0].recon + 8 * rows[0].kl);
-  TrainDrawOptions other = o;
-  other.epochs = 2;
-  other.beta_warmup_epochs = 0;
-  const std::string msg = error_of([&] { train_draw(other); });
+  const std::string msg = error_with(o, [](TrainDrawOptions& other) {
+    other.epochs = 2;
+    other.beta_warmup_epochs = 0;
+  });
   EXPECT_NE(msg.find("warm-up"), std::string::npos) << msg;
-  TrainDrawOptions bad = o;
-  bad.out_path = tmp.path + "/bad.pt";
-  bad.beta_warmup_epochs = -1;
-  EXPECT_NE(error_of([&] { train_draw(bad); }).find("--beta-warmup"), std::string::npos);
+  EXPECT_NE(error_with(o, [&](TrainDrawOptions& bad) {
+              bad.out_path = tmp.path + "/bad.pt";
+              bad.beta_warmup_epochs = -1;
+            }).find("--beta-warmup"),
+            std::string::npos);
 }
 
 TEST(Checkpoint, BadFilesGiveClearErrors) {

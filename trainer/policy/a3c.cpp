@@ -161,6 +161,16 @@ LoadedArchive load_archive(const std::string& path) {
 constexpr const char* kTrainLogHeader =
     "wall_s,env_steps,updates,episodes,mean_reward,train_accuracy,steps_per_s,policy_entropy";
 
+// The env steps (the second field) of a log row, or -1 for a row that does not hold them.
+long long row_env_steps(const std::string& row) {
+  const size_t comma = row.find(',');
+  if (comma == std::string::npos) return -1;
+  const char* first = row.c_str() + comma + 1;
+  char* end = nullptr;
+  const long long steps = std::strtoll(first, &end, 10);
+  return end == first || *end != ',' ? -1 : steps;
+}
+
 // Readies a resumed run's log to be appended to. Rows past the checkpoint's env steps were logged
 // after its last checkpoint and are trained again from it: they go, or the log would hold those
 // steps twice (a run stopped by a kill, or by a second Ctrl-C). A log written before the entropy
@@ -177,12 +187,10 @@ void prepare_log_for_resume(const std::string& path, int64_t checkpoint_steps) {
   std::string kept = header + "\n", row;
   while (std::getline(in, row)) {
     // A row is kept if it is whole (a process killed mid-write leaves a last line without its
-    // newline) and its env steps, the second field, parse and lie within the checkpoint.
+    // newline) and its env steps lie within the checkpoint.
     const bool whole = !in.eof();
-    const size_t comma = row.find(',');
-    char* end = nullptr;
-    const long long steps = comma == std::string::npos ? -1 : std::strtoll(row.c_str() + comma + 1, &end, 10);
-    if (!whole || steps < 0 || end == row.c_str() + comma + 1 || *end != ',' || steps > checkpoint_steps) {
+    const long long steps = row_env_steps(row);
+    if (!whole || steps < 0 || steps > checkpoint_steps) {
       changed = true;
       continue;
     }
