@@ -82,4 +82,14 @@ at::Tensor dense_linear(const at::Tensor& x, const at::Tensor& wt, const at::Ten
   return out;
 }
 
+bool weight_copy_is_faster(int64_t rows, int64_t out) {
+  // The ISA oneDNN's kernels use (a DNNL_MAX_CPU_ISA setting included), fixed for the process,
+  // so the choice (and hence the rounding) is the same for every call on one machine.
+  static const bool avx512 =
+      (dnnl_get_effective_cpu_isa() & dnnl_cpu_isa_avx512_core) == dnnl_cpu_isa_avx512_core;
+  constexpr int64_t kWideOutputs = 1024;
+  if (avx512) return rows >= 3;
+  return out < kWideOutputs ? rows >= 2 : rows >= 32;
+}
+
 }  // namespace langground::trainer

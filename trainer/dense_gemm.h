@@ -24,4 +24,12 @@ void dense_mm_accumulate(at::Tensor& out, const at::Tensor& a, const at::Tensor&
 // (M64 N2048 K2374: 385 vs 265 GFLOP/s on 2 threads), so callers keep such a copy (StepLinear).
 at::Tensor dense_linear(const at::Tensor& x, const at::Tensor& w, const at::Tensor& bias);
 
+// Whether x [rows, in] @ W^T runs faster on this CPU with W given as an [in, out] copy than as
+// the [out, in] weight itself (oneDNN's sgemm; measured on DRAW's shapes, one and two threads).
+// With AVX-512: the copy from 3 rows up (2.6x at 8 rows on the encoder LSTM, 1.45x at 64; the
+// weight itself 1.6x at 1-2 rows). With AVX2 only: the copy for narrow layers (the 235-output
+// head: 1.1-1.8x from 2 rows), but the weight itself for wide ones below 32 rows (the 2,048-output
+// LSTMs: 1.8-2.6x at 8-16 rows, the frozen encoder's batch in A3C; level from 32 rows up).
+bool weight_copy_is_faster(int64_t rows, int64_t out);
+
 }  // namespace langground::trainer

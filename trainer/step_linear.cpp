@@ -52,7 +52,7 @@ StepLinear::StepLinear(int64_t in, int64_t out, double bound) : in_(in), out_(ou
 }
 
 at::Tensor StepLinear::linear(const at::Tensor& x) {
-  return dense_linear(x, x.size(0) <= 2 ? weight.t() : weight_in_out(), bias);
+  return dense_linear(x, weight_copy_is_faster(x.size(0), out_) ? weight_in_out() : weight.t(), bias);
 }
 
 at::Tensor StepLinear::weight_in_out() {

@@ -28,9 +28,8 @@ class StepLinear : public torch::nn::Module {
   // pieces are concatenated along dim 1 (their widths must sum to `in`).
   at::Tensor forward(const std::vector<at::Tensor>& pieces, int64_t step);
   void finish_backward();
-  // x [b, in] -> x W^T + bias with the weight in the layout oneDNN runs fastest for this b:
-  // a cached [in, out] copy from 3 rows up (2.6x faster at 8 rows, 1.45x at 64), the [out, in]
-  // parameter itself for 1-2 rows (1.6x faster there). Measured on the encoder LSTM's shape.
+  // x [b, in] -> x W^T + bias with the weight in the layout oneDNN runs fastest for this b and
+  // this CPU: a cached [in, out] copy or the [out, in] parameter itself (weight_copy_is_faster).
   at::Tensor linear(const at::Tensor& x);
   // weight^T as a contiguous [in, out] copy. Rebuilt when the weight changes: its version counter
   // moves on every in-place update (an optimizer step, a checkpoint load). Thread-safe.

@@ -18,13 +18,16 @@ using test::seeded_randn;
 // What the layer must compute, straight from its current parameters.
 at::Tensor reference(const StepLinear& l, const at::Tensor& x) { return at::addmm(l.bias, x, l.weight.t()); }
 
-// Both weight layouts (1-2 rows use the parameter, more rows its cached transpose) give x W^T + b.
+// Both weight layouts (the parameter or its cached transpose, chosen by rows, width and CPU:
+// weight_copy_is_faster) give x W^T + b, for a narrow and a wide layer.
 TEST(StepLinear, EveryBatchSizeMatchesTheLinearMap) {
-  StepLinear l(37, 21, 0.3);
   at::NoGradGuard no_grad;
-  for (int64_t b : {1, 2, 3, 4, 16, 64}) {
-    const at::Tensor x = seeded_randn({b, 37}, uint64_t(b));
-    EXPECT_LT(max_abs_diff(l.linear(x), reference(l, x)), 1e-5) << "batch " << b;
+  for (int64_t out : {21, 1100}) {
+    StepLinear l(37, out, 0.3);
+    for (int64_t b : {1, 2, 3, 4, 16, 32, 64}) {
+      const at::Tensor x = seeded_randn({b, 37}, uint64_t(b));
+      EXPECT_LT(max_abs_diff(l.linear(x), reference(l, x)), 1e-5) << "batch " << b << ", out " << out;
+    }
   }
 }
 
