@@ -4,16 +4,14 @@
 
 #include <ATen/ATen.h>
 #include <ATen/Parallel.h>
+#include <oneapi/dnnl/dnnl.h>
 #include <torch/autograd.h>
 
 #include <dlfcn.h>
 
-// Fortran BLAS, resolved from the library LibTorch itself loads (libblas.so.3: OpenBLAS here),
-// so no BLAS development package is needed to build.
+// Fortran BLAS dgemm for the double-precision path (gradient checks), resolved from the library
+// LibTorch itself loads (libblas.so.3), so no BLAS development package is needed to build.
 namespace {
-using SgemmFn = void (*)(const char*, const char*, const int*, const int*, const int*, const float*,
-                         const float*, const int*, const float*, const int*, const float*, float*,
-                         const int*);
 using DgemmFn = void (*)(const char*, const char*, const int*, const int*, const int*, const double*,
                          const double*, const int*, const double*, const int*, const double*,
                          double*, const int*);
@@ -32,13 +30,18 @@ namespace {
 using torch::autograd::AutogradContext;
 using torch::autograd::variable_list;
 
-// Row-major C[m, n] = op(A)[m, k] op(B)[k, n] (column-major BLAS sees the transposes swapped).
+// Row-major C[m, n] = op(A)[m, k] op(B)[k, n]. Float goes to oneDNN: on the read and write
+// shapes (e.g. 216x128 @ 128x15, 72x15 @ 15x384 at 128x72) its sgemm takes 0.5-0.6x OpenBLAS's
+// time per call on an AVX2 CPU (measured one thread), whose packing and C-scaling passes dominate
+// products this small. Inside the parallel region each call runs on its own thread.
 void gemm(bool ta, bool tb, int m, int n, int k, const float* a, int lda, const float* b, int ldb,
           float* c, int ldc) {
-  static const SgemmFn sgemm = blas_symbol<SgemmFn>("sgemm_");
-  const float one = 1, zero = 0;
-  sgemm(tb ? "T" : "N", ta ? "T" : "N", &n, &m, &k, &one, b, &ldb, a, &lda, &zero, c, &ldc);
+  const dnnl_status_t st =
+      dnnl_sgemm(ta ? 'T' : 'N', tb ? 'T' : 'N', m, n, k, 1.0f, a, lda, b, ldb, 0.0f, c, ldc);
+  TORCH_CHECK(st == dnnl_success, "oneDNN sgemm failed with status ", int(st), " for ", m, "x", k,
+              " @ ", k, "x", n);
 }
+// Column-major BLAS sees the transposes swapped.
 void gemm(bool ta, bool tb, int m, int n, int k, const double* a, int lda, const double* b, int ldb,
           double* c, int ldc) {
   static const DgemmFn dgemm = blas_symbol<DgemmFn>("dgemm_");
@@ -48,7 +51,7 @@ void gemm(bool ta, bool tb, int m, int n, int k, const double* a, int lda, const
 
 // The per-image products of a read or write are a few tiny GEMMs (e.g. 192x64x15); at::bmm runs
 // them one after another with per-slice tensor overhead. Here each thread takes a share of the
-// batch and calls BLAS directly (OpenBLAS runs single-threaded inside the parallel region).
+// batch and calls the GEMM directly (single-threaded inside the parallel region).
 template <typename F>
 void per_image(int64_t b, F&& f) {
   at::parallel_for(0, b, 1, [&](int64_t begin, int64_t end) {
