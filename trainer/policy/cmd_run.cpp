@@ -25,6 +25,7 @@ struct Preset {
   const char* name;
   int64_t collect_episodes;
   int64_t draw_epochs;
+  int64_t draw_hidden;  // beta-DRAW's encoder and decoder LSTM size
   double beta;
   int64_t policy_steps;
   int envs_per_worker;  // A3C envs per worker (2 workers)
@@ -34,11 +35,16 @@ struct Preset {
 
 // quick uses beta = 1: in its ~2,200 optimizer steps a beta of 20 drives the KL to ~0.02 nats
 // (posterior collapse), which leaves the policy nothing to see; the paper's beta = 20 needs the
-// paper's training length. 16 envs per worker: more updates per env step than 32, at ~1,060
-// steps/s against ~1,220 (measured).
+// paper's training length. Its LSTMs of 256 instead of the paper's 512 train at 1.7x the frames/s
+// and encode for A3C at 1.8x the env steps/s on an AVX2 CPU, with as good a latent at 10 epochs
+// (probe 0.55 / 0.51 against 0.54 / 0.45; greedy MT 0.39 / ZSL 0.35 against 0.37 / 0.33 after
+// 400 k A3C steps); 8 epochs and 320 k steps (16 minutes) fell to 0.25 / 0.27. 16 envs per
+// worker: more updates per env step than 32, at ~1,060 steps/s against ~1,220 (measured).
 const Preset kPresets[] = {
-    {"quick", 1000, 10, 1, 400000, 16, 500, "about 15 minutes"},
-    {"paper", 1000, 1000, 20, 10000000, 16, 1000,
+    {"quick", 1000, 10, 256, 1, 400000, 16, 500,
+     "18-20 minutes on an AVX2-only CPU (10 beta-DRAW epochs at 240-260 frames/s, 400k A3C steps at "
+     "700-790 steps/s), less with AVX-512"},
+    {"paper", 1000, 1000, 512, 20, 10000000, 16, 1000,
      "about 16 h: 1000 beta-DRAW epochs on the ~14k frames of 1000 Medium episodes (~47 s each at "
      "the ~307 frames/s the training loop reaches) and 10M A3C steps (~2.6 h at ~1,060 steps/s)"},
 };
@@ -104,7 +110,9 @@ int cmd_run(int argc, char** argv) {
   td.out_path = out + "/draw.pt";
   td.beta = args.number("beta") > 0 ? args.number("beta") : preset.beta;
   td.epochs = preset.draw_epochs;
-  std::printf("[2/4] training beta-DRAW (beta = %g, %lld epochs)\n", td.beta, static_cast<long long>(td.epochs));
+  td.model.enc_hidden = td.model.dec_hidden = preset.draw_hidden;
+  std::printf("[2/4] training beta-DRAW (beta = %g, LSTMs of %lld, %lld epochs)\n", td.beta,
+              static_cast<long long>(preset.draw_hidden), static_cast<long long>(td.epochs));
   td.seed = seed;
   TrainDrawResult dr = train_draw(td);
   std::printf("      loss %.1f per frame, %.0f frames/s (%.0f s)\n", dr.last_loss, dr.frames_per_s, seconds_since(t0));
