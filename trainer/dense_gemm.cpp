@@ -36,10 +36,8 @@ bool usable(const at::Tensor& a, const at::Tensor& b, Operand& oa, Operand& ob) 
 
 // c [m, n] (contiguous) = a @ b + beta * c.
 void run(const Operand& a, const Operand& b, int64_t m, int64_t n, int64_t k, float beta, at::Tensor& c) {
-  const dnnl_status_t st = dnnl_sgemm(a.trans, b.trans, m, n, k, 1.0f, a.data, a.ld, b.data, b.ld,
-                                      beta, c.data_ptr<float>(), n);
-  TORCH_CHECK(st == dnnl_success, "oneDNN sgemm failed with status ", int(st), " for ", m, "x", k,
-              " @ ", k, "x", n);
+  sgemm_row_major(a.trans == 'T', b.trans == 'T', m, n, k, a.data, a.ld, b.data, b.ld, beta,
+                  c.data_ptr<float>(), n);
 }
 
 void check_shapes(const char* what, const at::Tensor& a, const at::Tensor& b) {
@@ -48,6 +46,14 @@ void check_shapes(const char* what, const at::Tensor& a, const at::Tensor& b) {
 }
 
 }  // namespace
+
+void sgemm_row_major(bool trans_a, bool trans_b, int64_t m, int64_t n, int64_t k, const float* a,
+                     int64_t lda, const float* b, int64_t ldb, float beta, float* c, int64_t ldc) {
+  const dnnl_status_t st = dnnl_sgemm(trans_a ? 'T' : 'N', trans_b ? 'T' : 'N', m, n, k, 1.0f, a,
+                                      lda, b, ldb, beta, c, ldc);
+  TORCH_CHECK(st == dnnl_success, "oneDNN sgemm failed with status ", int(st), " for ", m, "x", k,
+              " @ ", k, "x", n);
+}
 
 at::Tensor dense_mm(const at::Tensor& a, const at::Tensor& b) {
   check_shapes("dense_mm", a, b);

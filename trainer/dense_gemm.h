@@ -32,4 +32,10 @@ at::Tensor dense_linear(const at::Tensor& x, const at::Tensor& w, const at::Tens
 // LSTMs: 1.8-2.6x at 8-16 rows, the frozen encoder's batch in A3C; level from 32 rows up).
 bool weight_copy_is_faster(int64_t rows, int64_t out);
 
+// Row-major c [m, n] = op(a) [m, k] @ op(b) [k, n] + beta * c on raw buffers (oneDNN's sgemm),
+// for callers that run many small products themselves (the filterbank's per-image reads and
+// writes). Throws with the shape on failure.
+void sgemm_row_major(bool trans_a, bool trans_b, int64_t m, int64_t n, int64_t k, const float* a,
+                     int64_t lda, const float* b, int64_t ldb, float beta, float* c, int64_t ldc);
+
 }  // namespace langground::trainer

@@ -1,10 +1,11 @@
 #include "trainer/filterbank.h"
 
+#include "trainer/dense_gemm.h"
+
 #include <algorithm>
 
 #include <ATen/ATen.h>
 #include <ATen/Parallel.h>
-#include <oneapi/dnnl/dnnl.h>
 #include <torch/autograd.h>
 
 #include <dlfcn.h>
@@ -36,10 +37,7 @@ using torch::autograd::variable_list;
 // products this small. Inside the parallel region each call runs on its own thread.
 void gemm(bool ta, bool tb, int m, int n, int k, const float* a, int lda, const float* b, int ldb,
           float* c, int ldc) {
-  const dnnl_status_t st =
-      dnnl_sgemm(ta ? 'T' : 'N', tb ? 'T' : 'N', m, n, k, 1.0f, a, lda, b, ldb, 0.0f, c, ldc);
-  TORCH_CHECK(st == dnnl_success, "oneDNN sgemm failed with status ", int(st), " for ", m, "x", k,
-              " @ ", k, "x", n);
+  sgemm_row_major(ta, tb, m, n, k, a, lda, b, ldb, 0.0f, c, ldc);
 }
 // Column-major BLAS sees the transposes swapped.
 void gemm(bool ta, bool tb, int m, int n, int k, const double* a, int lda, const double* b, int ldb,
