@@ -24,6 +24,7 @@ add_library(langground_trainer_models STATIC
   filterbank.cpp
   step_linear.cpp
   dense_gemm.cpp
+  draw_pointwise.cpp
   draw_model.cpp
   vae_model.cpp
   checkpoint.cpp

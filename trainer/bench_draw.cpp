@@ -14,12 +14,16 @@ namespace langground::trainer {
 BenchDrawResult bench_draw(const BenchDrawOptions& o) {
   ModelConfig config;
   config.kind = o.kind;
+  config.enc_hidden = config.dec_hidden = o.hidden;
+  config.width = o.width;
+  config.height = o.height;
   torch::manual_seed(0);
   std::shared_ptr<LatentModel> model = make_model(config);
   int64_t params = 0;
   for (const auto& p : model->parameters()) params += p.numel();
-  std::printf("bench-draw: %s, T=%lld N=%lld LSTM %lld/%lld z=%lld, %.2f M parameters\n",
-              config.kind.c_str(), (long long)config.steps, (long long)config.glimpse,
+  std::printf("bench-draw: %s, %lldx%lld frames, T=%lld N=%lld LSTM %lld/%lld z=%lld, %.2f M parameters\n",
+              config.kind.c_str(), (long long)config.width, (long long)config.height,
+              (long long)config.steps, (long long)config.glimpse,
               (long long)config.enc_hidden, (long long)config.dec_hidden,
               (long long)config.z_per_step, params / 1e6);
   std::printf("threads: %d, flush denormals: %s\nBLAS: %s\n", torch_threads(),

@@ -11,6 +11,8 @@ struct BenchDrawOptions {
   int64_t train_iters = 10;  // timed training steps (after warm-up)
   int64_t encode_iters = 10;  // timed encode calls per batch size
   std::string kind = "draw";
+  int64_t hidden = 512;  // DRAW's encoder and decoder LSTMs
+  int64_t width = 64, height = 64;
 };
 
 struct BenchDrawResult {

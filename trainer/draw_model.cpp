@@ -4,6 +4,7 @@
 
 #include <torch/torch.h>
 
+#include "trainer/draw_pointwise.h"
 #include "trainer/filterbank.h"
 
 namespace langground::trainer {
@@ -21,11 +22,33 @@ LossTerms loss_terms(const ModelOutput& out, double beta, double capacity) {
 
 namespace {
 
+// Whether a no-grad float pass can take the fused kernels of draw_pointwise.h.
+bool fused_inference(const at::Tensor& t) {
+  return !at::GradMode::is_enabled() && t.scalar_type() == at::kFloat && t.device().is_cpu();
+}
+
 // LSTM cell update from the pre-activations (gates i, f, g, o); updates c, returns h.
 at::Tensor lstm_update(const at::Tensor& gates, at::Tensor& c) {
+  if (fused_inference(gates) && gates.is_contiguous()) {
+    c = c.contiguous();  // the fused kernel updates c in place; a fresh state is already contiguous
+    at::Tensor h = at::empty_like(c);
+    lstm_cell_pointwise(gates.data_ptr<float>(), c.data_ptr<float>(), h.data_ptr<float>(), c.size(0),
+                        c.size(1));
+    return h;
+  }
   const auto g = gates.chunk(4, 1);
   c = at::sigmoid(g[1]) * c + at::sigmoid(g[0]) * at::tanh(g[2]);
   return at::sigmoid(g[3]) * at::tanh(c);
+}
+
+// x - sigmoid(canvas): the part of the image the canvas does not yet explain.
+at::Tensor canvas_error(const at::Tensor& x, const at::Tensor& canvas) {
+  if (fused_inference(x) && x.is_contiguous() && canvas.is_contiguous()) {
+    at::Tensor out = at::empty_like(x);
+    error_image(x.data_ptr<float>(), canvas.data_ptr<float>(), out.data_ptr<float>(), x.numel());
+    return out;
+  }
+  return x - at::sigmoid(canvas);
 }
 
 }  // namespace
@@ -68,12 +91,13 @@ ModelOutput DrawModel::run(const at::Tensor& x_chw, c10::optional<at::Generator>
   // The first read comes from the zero decoder state: only the head's bias.
   at::Tensor read_raw = head_->bias.narrow(0, 5, 5).unsqueeze(0).expand({b, 5});
 
+  const bool means_only = !sample && !keep_canvases && !at::GradMode::is_enabled();
   ModelOutput out;
   std::vector<at::Tensor> kls, mus;
   kls.reserve(c.steps);
   mus.reserve(c.steps);
   for (int64_t t = 0; t < c.steps; ++t) {
-    const at::Tensor xhat = x - at::sigmoid(canvas);
+    const at::Tensor xhat = canvas_error(x, canvas);
     const Filterbank fr = make_filterbank(read_raw, c.height, c.width, n);
     const at::Tensor gx = read_glimpse(x, fr).reshape({b, -1});
     const at::Tensor gxhat = read_glimpse(xhat, fr).reshape({b, -1});
@@ -81,10 +105,13 @@ ModelOutput DrawModel::run(const at::Tensor& x_chw, c10::optional<at::Generator>
     const auto q = q_->forward({h_enc}, t).chunk(2, 1);
     const at::Tensor& mu = q[0];
     const at::Tensor& log_sigma = q[1];
-    kls.push_back(kl_to_standard_normal(mu, log_sigma));
     mus.push_back(mu);
-    // The frozen encoder needs no decoder pass after the last mean.
-    if (!sample && !keep_canvases && t + 1 == c.steps && !at::GradMode::is_enabled()) break;
+    // The frozen encoder needs only the means: no KL, and no decoder pass after the last mean.
+    if (means_only) {
+      if (t + 1 == c.steps) break;
+    } else {
+      kls.push_back(kl_to_standard_normal(mu, log_sigma));
+    }
     at::Tensor z = mu;
     if (sample) z = mu + at::exp(log_sigma) * at::randn(mu.sizes(), gen, mu.options());
     h_dec = lstm_update(dec_->forward({z, h_dec}, t), c_dec);
@@ -97,7 +124,7 @@ ModelOutput DrawModel::run(const at::Tensor& x_chw, c10::optional<at::Generator>
   if (sample || keep_canvases || at::GradMode::is_enabled())
     out.recon = at::binary_cross_entropy_with_logits(canvas, x, {}, {}, at::Reduction::None)
                     .sum({1, 2, 3});
-  out.kl = at::stack(kls, 1);
+  if (!means_only) out.kl = at::stack(kls, 1);
   out.mu = at::cat(mus, 1);
   return out;
 }

@@ -1,6 +1,7 @@
 #include "trainer/filterbank.h"
 
 #include "trainer/dense_gemm.h"
+#include "trainer/draw_pointwise.h"
 
 #include <algorithm>
 
@@ -191,6 +192,16 @@ Filterbank make_filterbank(const at::Tensor& raw, int64_t height, int64_t width,
   TORCH_CHECK(raw.dim() == 2 && raw.size(1) == 5, "attention parameters must be [b, 5], got ",
               raw.sizes());
   TORCH_CHECK(n >= 2, "attention grid size N must be >= 2, got ", n);
+  if (!(at::GradMode::is_enabled() && raw.requires_grad()) && raw.scalar_type() == at::kFloat &&
+      raw.device().is_cpu() && raw.stride(1) == 1) {
+    // No gradient wanted: the fused loop (draw_pointwise.h), the same formulas as below.
+    const int64_t b = raw.size(0);
+    Filterbank f{at::empty({b, n, width}, raw.options()), at::empty({b, n, height}, raw.options()),
+                 at::empty({b, 1}, raw.options())};
+    gaussian_filterbank(raw.data_ptr<float>(), raw.stride(0), b, height, width, n, f.fx.data_ptr<float>(),
+                        f.fy.data_ptr<float>(), f.gamma.data_ptr<float>());
+    return f;
+  }
   at::Tensor gx = (double(width) + 1) / 2 * (raw.select(1, 0).unsqueeze(1) + 1);  // [b, 1]
   at::Tensor gy = (double(height) + 1) / 2 * (raw.select(1, 1).unsqueeze(1) + 1);
   at::Tensor log_sigma2 = raw.select(1, 2).unsqueeze(1);

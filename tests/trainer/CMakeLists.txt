@@ -11,6 +11,7 @@ gtest_discover_tests(trainer_core_tests DISCOVERY_TIMEOUT 30)
 # Model tests on tiny sizes (LibTorch).
 add_executable(trainer_model_tests
   filterbank_test.cpp
+  draw_pointwise_test.cpp
   draw_model_test.cpp
   dense_gemm_test.cpp
   step_linear_test.cpp
