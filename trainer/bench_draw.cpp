@@ -6,6 +6,7 @@
 #include <torch/torch.h>
 
 #include "trainer/bench_timing.h"
+#include "trainer/draw_pointwise.h"
 #include "trainer/latent_model.h"
 #include "trainer/torch_runtime.h"
 
@@ -26,8 +27,9 @@ BenchDrawResult bench_draw(const BenchDrawOptions& o) {
               (long long)config.steps, (long long)config.glimpse,
               (long long)config.enc_hidden, (long long)config.dec_hidden,
               (long long)config.z_per_step, params / 1e6);
-  std::printf("threads: %d, flush denormals: %s\nBLAS: %s\n", torch_threads(),
-              flush_denormal_enabled() ? "on" : "off", blas_description().c_str());
+  std::printf("threads: %d, flush denormals: %s\nBLAS: %s\nfused inference kernels: %s\n", torch_threads(),
+              flush_denormal_enabled() ? "on" : "off", blas_description().c_str(),
+              pointwise_kernels_use_avx2() ? "AVX2 + FMA" : "baseline x86-64");
 
   BenchDrawResult r;
   at::Generator gen = at::make_generator<at::CPUGeneratorImpl>(1);

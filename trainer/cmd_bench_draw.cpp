@@ -15,7 +15,7 @@ int cmd_bench_draw(int argc, char** argv) {
   args.flag("iters", "N", "timed iterations per measurement (median reported)", "10")
       .flag("model", "KIND", "draw | vae", "draw")
       .flag("threads", "N", "compute threads (0 = all cores)", "0")
-      .flag("hidden", "N", "DRAW's encoder and decoder LSTM size (run --preset quick: 256)", "512")
+      .flag("hidden", "N", "DRAW's encoder and decoder LSTM size (run --preset quick: 256; the VAE has none)", "512")
       .flag("width", "PX", "frame width", "64")
       .flag("height", "PX", "frame height", "64");
   if (!args.parse(argc, argv)) return 0;

@@ -2,6 +2,7 @@
 
 #include <cmath>
 
+#include <ATen/Parallel.h>
 #include <torch/torch.h>
 
 #include "trainer/draw_pointwise.h"
@@ -27,10 +28,13 @@ bool fused_inference(const at::Tensor& t) {
   return !at::GradMode::is_enabled() && t.scalar_type() == at::kFloat && t.device().is_cpu();
 }
 
-// LSTM cell update from the pre-activations (gates i, f, g, o); updates c, returns h.
+// LSTM cell update from the pre-activations (gates i, f, g, o); updates c, returns h. On the fused
+// path c's storage is overwritten in place (the states here are the loop's own).
 at::Tensor lstm_update(const at::Tensor& gates, at::Tensor& c) {
-  if (fused_inference(gates) && gates.is_contiguous()) {
-    c = c.contiguous();  // the fused kernel updates c in place; a fresh state is already contiguous
+  if (fused_inference(gates) && gates.is_contiguous() && c.scalar_type() == at::kFloat) {
+    TORCH_CHECK(gates.dim() == 2 && c.dim() == 2 && gates.size(0) == c.size(0) && gates.size(1) == 4 * c.size(1),
+                "lstm_update: gates ", gates.sizes(), " do not fit the cell state ", c.sizes());
+    c = c.contiguous();  // a fresh state already is
     at::Tensor h = at::empty_like(c);
     lstm_cell_pointwise(gates.data_ptr<float>(), c.data_ptr<float>(), h.data_ptr<float>(), c.size(0),
                         c.size(1));
@@ -43,9 +47,14 @@ at::Tensor lstm_update(const at::Tensor& gates, at::Tensor& c) {
 
 // x - sigmoid(canvas): the part of the image the canvas does not yet explain.
 at::Tensor canvas_error(const at::Tensor& x, const at::Tensor& canvas) {
-  if (fused_inference(x) && x.is_contiguous() && canvas.is_contiguous()) {
+  if (fused_inference(x) && x.is_contiguous() && canvas.is_contiguous() &&
+      canvas.scalar_type() == at::kFloat && x.sizes() == canvas.sizes()) {
     at::Tensor out = at::empty_like(x);
-    error_image(x.data_ptr<float>(), canvas.data_ptr<float>(), out.data_ptr<float>(), x.numel());
+    const float *px = x.data_ptr<float>(), *pc = canvas.data_ptr<float>();
+    float* po = out.data_ptr<float>();
+    at::parallel_for(0, x.numel(), 32768, [&](int64_t begin, int64_t end) {
+      error_image(px + begin, pc + begin, po + begin, end - begin);
+    });
     return out;
   }
   return x - at::sigmoid(canvas);

@@ -1,6 +1,7 @@
 #include "trainer/draw_pointwise.h"
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <cstring>
 
@@ -24,6 +25,7 @@ namespace {
 // Eight floats in GCC's generic vector type: the AVX2 copy compiles its arithmetic to AVX, the
 // baseline copy to pairs of SSE instructions. Loads and stores go through memcpy (unaligned).
 // (All of it is inlined, so the warning about passing such vectors between functions is moot.)
+#pragma GCC diagnostic push
 #pragma GCC diagnostic ignored "-Wpsabi"
 typedef float F8 __attribute__((vector_size(32)));
 typedef int32_t I8 __attribute__((vector_size(32)));
@@ -48,11 +50,11 @@ LANGGROUND_INLINE void store_partial(float* p, F8 v, int64_t count) {
   std::memcpy(p, tmp, sizeof(float) * size_t(count));
 }
 
-// exp(x) for x in [-87.3, 88] (clamped outside: the callers only need exp's extremes to be
-// tiny or huge), relative error < 2e-7. x = n ln2 + r with |r| <= ln2 / 2, exp(r) by the
-// Cephes polynomial, 2^n through the exponent bits.
-LANGGROUND_INLINE F8 exp_approx(F8 x) {
-  x = x < splat(-87.3f) ? splat(-87.3f) : x;
+// exp(x), relative error < 2e-7 for x in [-87.3, 88]; 0 below that range and +inf above it (so
+// no denormals come out: the sigmoid of a large negative input is 0, a far Gaussian tail 0).
+// x = n ln2 + r with |r| <= ln2 / 2, exp(r) by the Cephes polynomial, 2^n through the exponent bits.
+LANGGROUND_INLINE F8 exp_approx(F8 x_in) {
+  F8 x = x_in < splat(-87.3f) ? splat(-87.3f) : x_in;
   x = x > splat(88.0f) ? splat(88.0f) : x;
   // Adding 1.5 * 2^23 rounds x log2(e) to an integer held in the float's low mantissa bits.
   const F8 shift = splat(12582912.0f);
@@ -69,7 +71,9 @@ LANGGROUND_INLINE F8 exp_approx(F8 x) {
   p = p * r + splat(5.0000001201e-1f);
   p = p * r * r + r + splat(1.0f);
   const I8 pow2 = (ni + 127) << 23;
-  return p * (F8)pow2;  // a vector cast keeps the bits
+  const F8 e = p * (F8)pow2;  // a vector cast keeps the bits
+  const F8 out = x_in < splat(-87.3f) ? splat(0.0f) : e;
+  return x_in > splat(88.0f) ? splat(__builtin_inff()) : out;
 }
 
 LANGGROUND_INLINE F8 sigmoid_approx(F8 x) { return splat(1.0f) / (splat(1.0f) + exp_approx(-x)); }
@@ -97,14 +101,15 @@ LANGGROUND_INLINE void store_n(float* p, F8 v, int64_t count) {
 LANGGROUND_INLINE void gaussian_row(float mu, float k, int64_t size, float* out) {
   // The row's largest value sits at the pixel nearest mu (clamped to the image); subtracting
   // it keeps the nearest pixel at exp(0) = 1, however far outside the image mu lies.
+  // The exponent relative to it, -k ((a - mu)^2 - (nearest - mu)^2), is factored as
+  // -k (a - nearest)(a + nearest - 2 mu): exactly 0 at the nearest pixel however the compiler
+  // contracts it into FMAs (a narrow filter far outside the image has k (nearest - mu)^2 ~ 1e9).
   const float nearest = std::min(std::max(std::nearbyint(mu), 1.0f), float(size));
-  const float dn = nearest - mu;
-  const F8 top = splat(-(dn * dn) * k);
   const F8 lane = F8{1, 2, 3, 4, 5, 6, 7, 8};
   F8 sum = splat(0.0f);
   for_lanes(size, [&](int64_t a, int64_t count) LANGGROUND_INLINE_LAMBDA {
-    const F8 d = lane + splat(float(a)) - splat(mu);
-    F8 e = exp_approx(-(d * d) * splat(k) - top);
+    const F8 pixel = lane + splat(float(a));
+    F8 e = exp_approx(splat(-k) * (pixel - splat(nearest)) * (pixel + splat(nearest - 2 * mu)));
     if (count < kLanes)
       for (int64_t l = count; l < kLanes; ++l) e[l] = 0;  // pixels past the row's end
     store_n(out + a, e, count);
@@ -141,13 +146,13 @@ LANGGROUND_INLINE void error_image_body(const float* x, const float* canvas, flo
 
 LANGGROUND_INLINE void filterbank_body(const float* raw, int64_t raw_stride, int64_t b, int64_t height,
                                        int64_t width, int64_t n, float* fx, float* fy, float* gamma) {
-  const float stride_scale = float(std::max(width, height) - 1) / float(n - 1);
+  const float delta_unit = float(std::max(width, height) - 1) / float(n - 1);  // delta at delta~ = 1
   for (int64_t i = 0; i < b; ++i) {
     const float* p = raw + i * raw_stride;
     const float gx = (float(width) + 1) / 2 * (p[0] + 1);
     const float gy = (float(height) + 1) / 2 * (p[1] + 1);
     const float k = 0.5f * std::exp(-p[2]);  // 1 / (2 sigma^2)
-    const float delta = stride_scale * std::exp(p[3]);
+    const float delta = delta_unit * std::exp(p[3]);
     gamma[i] = std::exp(p[4]);
     for (int64_t row = 0; row < n; ++row) {
       const float offset = (float(row) - float(n - 1) / 2) * delta;
@@ -179,16 +184,26 @@ void filterbank_base(const float* raw, int64_t stride, int64_t b, int64_t height
   filterbank_body(raw, stride, b, height, width, n, fx, fy, gamma);
 }
 
+std::atomic<bool> force_baseline{false};
+
 bool cpu_has_avx2_fma() {
 #if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)
-  static const bool has = __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma");
-  return has;
+  static const bool has = [] {
+    __builtin_cpu_init();
+    return __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma");
+  }();
+  return has && !force_baseline.load(std::memory_order_relaxed);
 #else
   return false;
 #endif
 }
 
+#pragma GCC diagnostic pop
+
 }  // namespace
+
+void use_baseline_pointwise_kernels(bool baseline) { force_baseline.store(baseline); }
+bool pointwise_kernels_use_avx2() { return cpu_has_avx2_fma(); }
 
 void lstm_cell_pointwise(const float* gates, float* c, float* h, int64_t rows, int64_t hidden) {
   (cpu_has_avx2_fma() ? lstm_avx2 : lstm_base)(gates, c, h, rows, hidden);

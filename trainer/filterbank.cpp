@@ -198,8 +198,12 @@ Filterbank make_filterbank(const at::Tensor& raw, int64_t height, int64_t width,
     const int64_t b = raw.size(0);
     Filterbank f{at::empty({b, n, width}, raw.options()), at::empty({b, n, height}, raw.options()),
                  at::empty({b, 1}, raw.options())};
-    gaussian_filterbank(raw.data_ptr<float>(), raw.stride(0), b, height, width, n, f.fx.data_ptr<float>(),
-                        f.fy.data_ptr<float>(), f.gamma.data_ptr<float>());
+    const float* pr = raw.data_ptr<float>();
+    float *px = f.fx.data_ptr<float>(), *py = f.fy.data_ptr<float>(), *pg = f.gamma.data_ptr<float>();
+    at::parallel_for(0, b, 8, [&](int64_t begin, int64_t end) {
+      gaussian_filterbank(pr + begin * raw.stride(0), raw.stride(0), end - begin, height, width, n,
+                          px + begin * n * width, py + begin * n * height, pg + begin);
+    });
     return f;
   }
   at::Tensor gx = (double(width) + 1) / 2 * (raw.select(1, 0).unsqueeze(1) + 1);  // [b, 1]

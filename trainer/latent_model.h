@@ -25,7 +25,7 @@ namespace langground::trainer {
 
 struct ModelOutput {
   at::Tensor recon;  // [b] -log p(x|z), summed over pixels
-  at::Tensor kl;     // [b, steps] KL(q || N(0, I)) per step (VAE: [b, 1])
+  at::Tensor kl;     // [b, steps] KL(q || N(0, I)) per step (VAE: [b, 1]); DRAW's no-grad means: unset
   at::Tensor mu;     // [b, latent] posterior means
   std::vector<at::Tensor> canvases;  // [b, C, H, W] logits after each step, when asked for
 };

@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 #include <torch/torch.h>
 
+#include "tests/trainer/tensor_helpers.h"
 #include "tests/trainer/tiny_model.h"
 #include "trainer/vae_model.h"
 
@@ -113,6 +114,32 @@ TEST(DrawModel, GradientsMatchFiniteDifferences) {
     }
   }
   EXPECT_EQ(checked, 8 * 3);  // weight and bias of enc, dec, q, head
+}
+
+// The float training pass (oneDNN's float GEMMs, the filterbank's float kernels) against the same
+// model in double (BLAS dgemm): the means' gradients with respect to every parameter agree to
+// float precision, so the float path's speed-ups change rounding only.
+TEST(DrawModel, FloatTrainingGradientsMatchDouble) {
+  const ModelConfig config = tiny_config();
+  const at::Tensor x = at::rand({3, 3, 16, 16}, at::make_generator<at::CPUGeneratorImpl>(6));
+  const at::Tensor weights = test::seeded_randn({3, config.latent_dim()}, 7);
+  auto gradients = [&](at::ScalarType type) {
+    torch::manual_seed(0);  // the same initial weights for both models
+    DrawModel model(config);
+    model.to(type);
+    (model.encode_means(x.to(type)) * weights.to(type)).sum().backward();
+    model.finish_backward();
+    std::vector<at::Tensor> g;
+    for (const auto& p : model.parameters()) g.push_back(p.grad().to(at::kDouble));
+    return g;
+  };
+  const std::vector<at::Tensor> in_float = gradients(at::kFloat);
+  const std::vector<at::Tensor> in_double = gradients(at::kDouble);
+  ASSERT_EQ(in_float.size(), in_double.size());
+  for (size_t i = 0; i < in_float.size(); ++i) {
+    const double scale = in_double[i].abs().max().item<double>();
+    EXPECT_LT(test::max_abs_diff(in_float[i], in_double[i]), 1e-4 * scale + 1e-7) << "parameter " << i;
+  }
 }
 
 TEST(VaeModel, ShapesAndLatentBudget) {

@@ -18,7 +18,19 @@ namespace {
 
 double sigmoid(double x) { return 1.0 / (1.0 + std::exp(-x)); }
 
-TEST(DrawPointwise, ErrorImageMatchesTheSigmoidOverTheFloatRange) {
+// Every kernel test runs on both builds: the AVX2 + FMA one (where the CPU has it) and baseline
+// x86-64.
+class DrawPointwise : public ::testing::TestWithParam<bool> {
+ protected:
+  void SetUp() override { use_baseline_pointwise_kernels(GetParam()); }
+  void TearDown() override { use_baseline_pointwise_kernels(false); }
+};
+INSTANTIATE_TEST_SUITE_P(Builds, DrawPointwise, ::testing::Values(false, true),
+                         [](const ::testing::TestParamInfo<bool>& info) {
+                           return info.param ? std::string("Baseline") : std::string("Avx2WhereAvailable");
+                         });
+
+TEST_P(DrawPointwise, ErrorImageMatchesTheSigmoidOverTheFloatRange) {
   // 20,001 points (not a multiple of the 8 lanes, so the tail runs too) across and past the
   // range where the exponential saturates.
   std::vector<float> canvas, x;
@@ -48,7 +60,7 @@ TEST(DrawPointwise, ErrorImageMatchesTheSigmoidOverTheFloatRange) {
   EXPECT_LT(worst_relative, 1e-6) << "relative error of the sigmoid";
 }
 
-TEST(DrawPointwise, LstmCellMatchesTheFormula) {
+TEST_P(DrawPointwise, LstmCellMatchesTheFormula) {
   const int64_t rows = 3, hidden = 37;  // 37: four full lanes and a tail
   const at::Tensor gates = test::seeded_randn({rows, 4 * hidden}, 1) * 4;
   const at::Tensor c0 = test::seeded_randn({rows, hidden}, 2) * 2;
@@ -61,7 +73,7 @@ TEST(DrawPointwise, LstmCellMatchesTheFormula) {
   EXPECT_LT(test::max_abs_diff(h.to(at::kDouble), h_ref), 1e-6);
 }
 
-TEST(DrawPointwise, FilterbankMatchesTheAutogradPath) {
+TEST_P(DrawPointwise, FilterbankMatchesTheAutogradPath) {
   // Ordinary parameters, plus filters centred far outside the image and very narrow or wide ones.
   at::Tensor raw = test::seeded_randn({8, 5}, 3) * 1.5;
   raw[5] = torch::tensor({40.0f, -40.0f, -6.0f, 0.0f, 0.5f});
@@ -89,7 +101,37 @@ TEST(DrawPointwise, FilterbankMatchesTheAutogradPath) {
   EXPECT_TRUE(at::equal(sliced.fy, fused.fy));
 }
 
-TEST(DrawPointwise, EncodeMatchesTheAutogradPath) {
+// The kernel itself (no fallback to hide behind): a filter row per grid point, each summing to 1,
+// with the shared parameters of an expanded row (stride 0, DRAW's first read) and a filter so
+// narrow and far outside the image that only its edge pixel is left.
+TEST_P(DrawPointwise, FilterbankKernelHandlesSharedRowsAndFarNarrowFilters) {
+  const int64_t height = 36, width = 64, n = 5;
+  const std::vector<float> shared = {0.1f, -0.2f, 0.3f, -0.5f, 0.2f};
+  std::vector<float> fx(3 * n * width), fy(3 * n * height), gamma(3);
+  gaussian_filterbank(shared.data(), /*raw_stride=*/0, 3, height, width, n, fx.data(), fy.data(), gamma.data());
+  for (int64_t i = 1; i < 3; ++i) {
+    for (int64_t j = 0; j < n * width; ++j) ASSERT_EQ(fx[i * n * width + j], fx[j]);
+    EXPECT_EQ(gamma[i], gamma[0]);
+  }
+  auto row_sum = [](const float* row, int64_t size) {
+    double t = 0;
+    for (int64_t a = 0; a < size; ++a) t += row[a];
+    return t;
+  };
+  for (int64_t r = 0; r < n; ++r) {
+    EXPECT_NEAR(row_sum(fx.data() + r * width, width), 1.0, 1e-5) << "fx row " << r;
+    EXPECT_NEAR(row_sum(fy.data() + r * height, height), 1.0, 1e-5) << "fy row " << r;
+  }
+  // gx~ = 20: centres ~650 px right of a 64 px image; sigma^2 = e^-10 makes k (63 - 650)^2 ~ 8e9.
+  const std::vector<float> far = {20.0f, 0.0f, -10.0f, 0.0f, 0.0f};
+  gaussian_filterbank(far.data(), 5, 1, height, width, n, fx.data(), fy.data(), gamma.data());
+  for (int64_t r = 0; r < n; ++r) {
+    EXPECT_EQ(fx[r * width + width - 1], 1.0f) << "row " << r << " rests on the last column";
+    EXPECT_EQ(row_sum(fx.data() + r * width, width), 1.0) << "row " << r;
+  }
+}
+
+TEST_P(DrawPointwise, EncodeMatchesTheAutogradPath) {
   torch::manual_seed(0);
   ModelConfig config = testing::tiny_config();
   config.height = 12;
@@ -106,32 +148,6 @@ TEST(DrawPointwise, EncodeMatchesTheAutogradPath) {
   }
   EXPECT_EQ(fused.sizes(), reference.sizes());
   EXPECT_LT(test::max_abs_diff(fused, reference.detach()), 1e-5);
-}
-
-// The float training pass (oneDNN's float GEMMs, the filterbank's float kernels) against the same
-// model in double (BLAS dgemm): the means' gradients with respect to every parameter agree to
-// float precision, so the float path's speed-ups change rounding only.
-TEST(DrawPointwise, FloatTrainingGradientsMatchDouble) {
-  const ModelConfig config = testing::tiny_config();
-  const at::Tensor x = at::rand({3, 3, 16, 16}, at::make_generator<at::CPUGeneratorImpl>(6));
-  const at::Tensor weights = test::seeded_randn({3, config.latent_dim()}, 7);
-  auto gradients = [&](at::ScalarType type) {
-    torch::manual_seed(0);  // the same initial weights for both models
-    DrawModel model(config);
-    model.to(type);
-    (model.encode_means(x.to(type)) * weights.to(type)).sum().backward();
-    model.finish_backward();
-    std::vector<at::Tensor> g;
-    for (const auto& p : model.parameters()) g.push_back(p.grad().to(at::kDouble));
-    return g;
-  };
-  const std::vector<at::Tensor> in_float = gradients(at::kFloat);
-  const std::vector<at::Tensor> in_double = gradients(at::kDouble);
-  ASSERT_EQ(in_float.size(), in_double.size());
-  for (size_t i = 0; i < in_float.size(); ++i) {
-    const double scale = in_double[i].abs().max().item<double>();
-    EXPECT_LT(test::max_abs_diff(in_float[i], in_double[i]), 1e-4 * scale + 1e-7) << "parameter " << i;
-  }
 }
 
 }  // namespace

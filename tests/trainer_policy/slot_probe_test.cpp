@@ -100,5 +100,59 @@ TEST(SlotProbe, RejectsMalformedSetsNamingTheValues) {
                std::invalid_argument);
 }
 
+// Frames for the conv network: a red, a green and a blue square in a random order of three
+// positions; instruction k asks for colour k, so the label needs the pixels and the instruction.
+ProbeSet coloured_squares(int64_t n, uint64_t seed) {
+  constexpr int64_t kSize = 48, kSquare = 12;
+  at::Generator gen = at::make_generator<at::CPUGeneratorImpl>(seed);
+  ProbeSet s;
+  s.features = torch::full({n, 3, kSize, kSize}, 60, torch::kUInt8);
+  s.instruction = torch::randint(0, 3, {n}, gen, torch::kInt64);
+  s.label = torch::empty({n}, torch::kInt64);
+  for (int64_t i = 0; i < n; ++i) {
+    const at::Tensor slot_of = torch::randperm(3, gen, torch::kInt64);  // colour -> slot
+    for (int64_t colour = 0; colour < 3; ++colour) {
+      const int64_t x0 = 2 + slot_of[colour].item<int64_t>() * 16;
+      at::Tensor square = s.features[i].slice(1, 18, 18 + kSquare).slice(2, x0, x0 + kSquare);
+      square.fill_(30);
+      square[colour].fill_(230);
+    }
+    const int64_t k = s.instruction[i].item<int64_t>();
+    s.label[i] = slot_of[k].item<int64_t>();
+    s.target_class.push_back("colour" + std::to_string(k));
+  }
+  return s;
+}
+
+SlotProbe make_conv_probe() {
+  const at::Tensor tokens = torch::tensor({1, 2, 3}, torch::kInt64).view({3, 1});
+  return SlotProbe::for_frames(tokens, torch::ones({3}, torch::kInt64), 4, 48, 48, 3, 11);
+}
+
+TEST(SlotProbe, ConvNetworkLearnsFromPixelsAndInstruction) {
+  SlotProbe probe = make_conv_probe();
+  ProbeOptions o;
+  o.epochs = 15;
+  o.batch = 32;
+  const std::vector<double> losses = probe.fit(coloured_squares(600, 1), o);
+  EXPECT_LT(losses.back(), losses.front() * 0.5);
+  EXPECT_GT(probe.score(coloured_squares(300, 2)).accuracy(), 0.8);  // chance 0.33
+}
+
+TEST(SlotProbe, ConvNetworkRejectsFramesOfAnotherShape) {
+  SlotProbe probe = make_conv_probe();
+  ProbeSet wrong = coloured_squares(4, 3);
+  wrong.features = torch::zeros({4, 3, 40, 48}, torch::kUInt8);
+  try {
+    probe.score(wrong);
+    FAIL() << "40x48 frames were accepted by a 48x48 network";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("[N, 3, 48, 48]"), std::string::npos) << e.what();
+  }
+  ProbeSet as_float = coloured_squares(4, 4);
+  as_float.features = as_float.features.to(torch::kFloat32);
+  EXPECT_THROW(probe.score(as_float), std::invalid_argument);
+}
+
 }  // namespace
 }  // namespace langground::trainer

@@ -40,8 +40,14 @@ int cmd_probe(int argc, char** argv) {
                  "from the first frame of an episode, which object (left to right) the instruction\n"
                  "names. Fitted on train-instruction layouts; scored on held-out layouts and on the\n"
                  "zero-shot instructions. Next to a policy's greedy accuracy it tells whether the\n"
-                 "representation or the reinforcement learning falls short.");
-  args.flag("encoder-ckpt", "CKPT", "beta-DRAW or VAE checkpoint (train-draw --out)", "")
+                 "representation or the reinforcement learning falls short. --encoder conv fits\n"
+                 "the A3C-GA conv network end to end on the pixels instead: whether that network\n"
+                 "can ground the instructions at all when it is told the answer.");
+  args.flag("encoder", "latent|conv", "a frozen checkpoint's latent, or the A3C-GA conv network from pixels",
+            "latent")
+      .flag("encoder-ckpt", "CKPT", "beta-DRAW or VAE checkpoint (train-draw --out); latent only", "")
+      .flag("width", "PX", "conv only: frame width", "300")
+      .flag("height", "PX", "conv only: frame height", "168")
       .flag("difficulty", "easy|medium|hard", "layout (Easy shows every object in the first frame)", "easy")
       .flag("fit-episodes", "N", "first frames to fit on", "4000")
       .flag("heldout-episodes", "N", "first frames of new layouts, train instructions", "1000")
@@ -55,7 +61,10 @@ int cmd_probe(int argc, char** argv) {
   add_connection_flags(args);
   if (!args.parse(argc, argv)) return 0;
   ProbeRunOptions o;
+  o.encoder = args.str("encoder");
   o.encoder_checkpoint = args.str("encoder-ckpt");
+  o.conv_width = static_cast<int>(args.integer("width"));
+  o.conv_height = static_cast<int>(args.integer("height"));
   o.difficulty = args.str("difficulty");
   o.fit_episodes = static_cast<int>(args.integer("fit-episodes"));
   o.heldout_episodes = static_cast<int>(args.integer("heldout-episodes"));
@@ -69,8 +78,11 @@ int cmd_probe(int argc, char** argv) {
   o.probe.seed = o.seed;
   auto client = connect(connection_options(args));
   const ProbeRunResult r = run_slot_probe(*client, o);
+  const std::string what = o.encoder == "conv" ? "the A3C-GA conv network on " + std::to_string(o.conv_width) +
+                                                      "x" + std::to_string(o.conv_height) + " frames"
+                                                : o.encoder_checkpoint;
   std::printf("probe: %s on %s, %lld slots (chance %.2f); loss %.3f after epoch 1, %.3f after %zu\n",
-              o.encoder_checkpoint.c_str(), o.difficulty.c_str(), static_cast<long long>(r.slots), 1.0 / r.slots,
+              what.c_str(), o.difficulty.c_str(), static_cast<long long>(r.slots), 1.0 / r.slots,
               r.losses.front(), r.losses.back(), r.losses.size());
   std::printf("accuracy naming the target's slot from the first frame (fit %lld, held-out %lld, zsl %lld episodes):\n",
               static_cast<long long>(r.fit.total), static_cast<long long>(r.heldout.total),

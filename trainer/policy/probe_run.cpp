@@ -1,5 +1,6 @@
 #include "trainer/policy/probe_run.h"
 
+#include <memory>
 #include <stdexcept>
 #include <torch/torch.h>
 
@@ -15,8 +16,9 @@ namespace langground::trainer {
 namespace {
 
 // Resets `envs` envs round after round (fresh seeds each time) until `episodes` first frames are
-// in; each frame is encoded at once, so only the latents are kept.
-ProbeSet first_frames(Client& client, const Encoder& encoder, InstructionTable& table, const EnvOptions& base,
+// in; with an encoder each frame is encoded at once, so only the latents are kept, without one
+// the frames are kept as they arrive (uint8).
+ProbeSet first_frames(Client& client, const Encoder* encoder, InstructionTable& table, const EnvOptions& base,
                       int episodes, int envs, int64_t* slots) {
   SdkEnvBatch batch(client, envs, base);
   std::vector<at::Tensor> features;
@@ -24,7 +26,7 @@ ProbeSet first_frames(Client& client, const Encoder& encoder, InstructionTable& 
   ProbeSet set;
   for (uint64_t round = 0; static_cast<int>(label.size()) < episodes; ++round) {
     const std::vector<StepResult>& obs = batch.reset(base.seed + round * static_cast<uint64_t>(envs));
-    features.push_back(policy_features(obs, &encoder));
+    features.push_back(encoder ? policy_features(obs, encoder) : frames_to_tensor(obs));
     for (const StepResult& r : obs) {
       const GroundTruth& t = r.info.truth;
       if (*slots == 0) *slots = static_cast<int64_t>(t.objects.size());
@@ -48,25 +50,38 @@ ProbeSet first_frames(Client& client, const Encoder& encoder, InstructionTable& 
 
 ProbeRunResult run_slot_probe(Client& client, const ProbeRunOptions& o) {
   init_torch_runtime(0);
-  if (o.encoder_checkpoint.empty()) throw std::invalid_argument("probe needs --encoder-ckpt (a train-draw checkpoint)");
+  const bool conv = o.encoder == "conv";
+  if (!conv && o.encoder != "latent")
+    throw std::invalid_argument("probe: --encoder must be latent or conv, got '" + o.encoder + "'");
+  if (!conv && o.encoder_checkpoint.empty())
+    throw std::invalid_argument("probe needs --encoder-ckpt (a train-draw checkpoint), or --encoder conv");
+  if (conv && !o.encoder_checkpoint.empty())
+    throw std::invalid_argument("probe: --encoder conv learns from the pixels; it takes no --encoder-ckpt (got " +
+                                o.encoder_checkpoint + ")");
   if (o.fit_episodes <= 0 || o.heldout_episodes <= 0 || o.zsl_episodes <= 0 || o.envs <= 0)
     throw std::invalid_argument("probe: episodes (fit " + std::to_string(o.fit_episodes) + ", held-out " +
                                 std::to_string(o.heldout_episodes) + ", zsl " + std::to_string(o.zsl_episodes) +
                                 ") and envs (" + std::to_string(o.envs) + ") must be > 0");
-  const Encoder encoder(o.encoder_checkpoint);
+  std::unique_ptr<Encoder> encoder;
+  if (!conv) encoder = std::make_unique<Encoder>(o.encoder_checkpoint);
   const Vocabulary vocab = Vocabulary::from_instructions(train_instructions(""));
   InstructionTable table(&vocab);
-  const int width = static_cast<int>(encoder.config().width), height = static_cast<int>(encoder.config().height);
+  const int width = conv ? o.conv_width : static_cast<int>(encoder->config().width);
+  const int height = conv ? o.conv_height : static_cast<int>(encoder->config().height);
   auto frames_of = [&](const std::string& split, uint64_t seed, int episodes, int64_t* slots) {
-    return first_frames(client, encoder, table, env_options(o.scenario, o.difficulty, split, width, height, seed, 0.0),
-                        episodes, o.envs, slots);
+    return first_frames(client, encoder.get(), table,
+                        env_options(o.scenario, o.difficulty, split, width, height, seed, 0.0), episodes, o.envs,
+                        slots);
   };
   ProbeRunResult r;
   // Three disjoint seed ranges: the held-out and zero-shot layouts are never fitted.
   const ProbeSet fit = frames_of("train", o.seed, o.fit_episodes, &r.slots);
   const ProbeSet heldout = frames_of("train", o.seed + 1000000007ull, o.heldout_episodes, &r.slots);
   const ProbeSet zsl = frames_of("test", o.seed + 2000000014ull, o.zsl_episodes, &r.slots);
-  SlotProbe probe(table.tokens(), table.lengths(), vocab.size(), encoder.latent_dim(), r.slots, o.seed);
+  SlotProbe probe = conv ? SlotProbe::for_frames(table.tokens(), table.lengths(), vocab.size(), height, width,
+                                                 r.slots, o.seed)
+                         : SlotProbe(table.tokens(), table.lengths(), vocab.size(), encoder->latent_dim(), r.slots,
+                                     o.seed);
   r.losses = probe.fit(fit, o.probe);
   r.fit = probe.score(fit);
   r.heldout = probe.score(heldout);

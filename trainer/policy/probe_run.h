@@ -1,7 +1,7 @@
 // `langground-train probe` as a library call: first frames of fresh episodes through the client
-// SDK, encoded by a frozen beta-DRAW / VAE checkpoint, then the slot probe (slot_probe.h) fitted
-// on train-instruction layouts and scored on held-out layouts (MT-like) and on the zero-shot
-// instructions (ZSL-like).
+// SDK, encoded by a frozen beta-DRAW / VAE checkpoint (or kept as pixels for the A3C-GA conv
+// network), then the slot probe (slot_probe.h) fitted on train-instruction layouts and scored on
+// held-out layouts (MT-like) and on the zero-shot instructions (ZSL-like).
 #pragma once
 
 #include <cstdint>
@@ -14,7 +14,9 @@
 namespace langground::trainer {
 
 struct ProbeRunOptions {
-  std::string encoder_checkpoint;
+  std::string encoder = "latent";  // "latent": the checkpoint's frozen encoder; "conv": A3C-GA from pixels
+  std::string encoder_checkpoint;  // latent only
+  int conv_width = 300, conv_height = 168;  // conv only: the frames it sees
   std::string difficulty = "easy";
   std::string scenario = "benchmark";
   int fit_episodes = 4000, heldout_episodes = 1000, zsl_episodes = 1000, envs = 16;

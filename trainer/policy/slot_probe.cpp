@@ -10,34 +10,63 @@ namespace langground::trainer {
 
 struct SlotProbe::Impl {
   at::Tensor tokens, lengths;
-  int64_t latent_dim = 0, slots = 0;
+  PolicyConfig config;  // num_actions = the slots
   std::shared_ptr<PolicyNet> net;
+
+  // The probe's network: the policy's own, its head sized to the slots.
+  static std::unique_ptr<Impl> make(at::Tensor tokens, at::Tensor lengths, PolicyConfig c, int64_t slots,
+                                    uint64_t seed) {
+    if (slots < 2) throw std::invalid_argument("slot probe: needs >= 2 slots, got " + std::to_string(slots));
+    c.num_actions = slots;
+    auto impl = std::make_unique<Impl>();
+    torch::manual_seed(seed);  // LibTorch's initialisers draw from the default generator
+    impl->net = make_policy(c);  // validates the sizes
+    impl->tokens = std::move(tokens);
+    impl->lengths = std::move(lengths);
+    impl->config = c;
+    return impl;
+  }
 
   // Logits [n, slots] for rows `index` of `data`: the policy's first step from a zero state.
   at::Tensor logits(const ProbeSet& data, const at::Tensor& index) const {
     const at::Tensor instructions = net->embed_instructions(tokens, lengths);
     const int64_t n = index.size(0);
-    return net->step(data.features.index_select(0, index), instructions.index_select(0, data.instruction.index_select(0, index)),
+    at::Tensor features = data.features.index_select(0, index);
+    if (!config.uses_latent()) features = features.to(torch::kFloat32).div_(255.0);
+    return net->step(features, instructions.index_select(0, data.instruction.index_select(0, index)),
                      torch::zeros({n}, torch::kInt64), net->initial_state(n))
         .logits;
+  }
+
+  void check_features(const at::Tensor& f) const {
+    if (config.uses_latent()) {
+      if (f.dim() != 2 || f.size(1) != config.latent_dim)
+        throw std::invalid_argument("slot probe: features must be [N, " + std::to_string(config.latent_dim) +
+                                    "], got " + std::to_string(f.dim()) + "-d with " + std::to_string(f.size(-1)) +
+                                    " columns");
+      return;
+    }
+    if (f.dim() != 4 || f.size(1) != 3 || f.size(2) != config.frame_height || f.size(3) != config.frame_width ||
+        f.scalar_type() != torch::kUInt8)
+      throw std::invalid_argument("slot probe: the conv network takes uint8 frames [N, 3, " +
+                                  std::to_string(config.frame_height) + ", " + std::to_string(config.frame_width) +
+                                  "], got " + std::string(c10::toString(f.scalar_type())) + " " +
+                                  c10::str(f.sizes()));
   }
 
   void check(const ProbeSet& d) const {
     const int64_t n = d.size();
     if (n == 0) throw std::invalid_argument("slot probe: empty set");
-    if (d.features.dim() != 2 || d.features.size(1) != latent_dim)
-      throw std::invalid_argument("slot probe: features must be [N, " + std::to_string(latent_dim) + "], got " +
-                                  std::to_string(d.features.dim()) + "-d with " + std::to_string(d.features.size(-1)) +
-                                  " columns");
+    check_features(d.features);
     if (d.instruction.numel() != n || d.label.numel() != n || static_cast<int64_t>(d.target_class.size()) != n)
       throw std::invalid_argument("slot probe: " + std::to_string(n) + " feature rows but " +
                                   std::to_string(d.instruction.numel()) + " instructions, " +
                                   std::to_string(d.label.numel()) + " labels, " +
                                   std::to_string(d.target_class.size()) + " classes");
     const int64_t lo = d.label.min().item<int64_t>(), hi = d.label.max().item<int64_t>();
-    if (lo < 0 || hi >= slots)
+    if (lo < 0 || hi >= config.num_actions)
       throw std::invalid_argument("slot probe: labels span [" + std::to_string(lo) + ", " + std::to_string(hi) +
-                                  "], outside the " + std::to_string(slots) + " slots");
+                                  "], outside the " + std::to_string(config.num_actions) + " slots");
     const int64_t rows = tokens.size(0), ilo = d.instruction.min().item<int64_t>(),
                   ihi = d.instruction.max().item<int64_t>();
     if (ilo < 0 || ihi >= rows)
@@ -46,23 +75,28 @@ struct SlotProbe::Impl {
   }
 };
 
+SlotProbe::SlotProbe(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
+
 SlotProbe::SlotProbe(at::Tensor tokens, at::Tensor lengths, int64_t vocab_size, int64_t latent_dim, int64_t slots,
-                     uint64_t seed)
-    : impl_(std::make_unique<Impl>()) {
-  if (slots < 2) throw std::invalid_argument("slot probe: needs >= 2 slots, got " + std::to_string(slots));
+                     uint64_t seed) {
   PolicyConfig c;
   c.encoder = "draw";
   c.vocab_size = vocab_size;
   c.latent_dim = latent_dim;
-  c.num_actions = slots;
-  torch::manual_seed(seed);  // LibTorch's initialisers draw from the default generator
-  impl_->net = make_policy(c);
-  impl_->tokens = std::move(tokens);
-  impl_->lengths = std::move(lengths);
-  impl_->latent_dim = latent_dim;
-  impl_->slots = slots;
+  impl_ = Impl::make(std::move(tokens), std::move(lengths), c, slots, seed);
 }
 
+SlotProbe SlotProbe::for_frames(at::Tensor tokens, at::Tensor lengths, int64_t vocab_size, int64_t frame_height,
+                                int64_t frame_width, int64_t slots, uint64_t seed) {
+  PolicyConfig c;
+  c.encoder = "conv";
+  c.vocab_size = vocab_size;
+  c.frame_height = frame_height;
+  c.frame_width = frame_width;
+  return SlotProbe(Impl::make(std::move(tokens), std::move(lengths), c, slots, seed));
+}
+
+SlotProbe::SlotProbe(SlotProbe&&) noexcept = default;
 SlotProbe::~SlotProbe() = default;
 
 std::vector<double> SlotProbe::fit(const ProbeSet& data, const ProbeOptions& o) {

@@ -3,7 +3,8 @@
 // counted left to right in the view, the instruction names, from an episode's first frame. On Easy
 // the first frame shows every object, so a policy that knows where to go must be able to name the
 // slot: the probe's held-out accuracy next to the A3C policy's says whether the representation or
-// the reinforcement learning is what falls short.
+// the reinforcement learning is what falls short. The same probe on the A3C-GA conv network
+// (for_frames) learns end to end from the pixels: whether that network can ground by supervision.
 #pragma once
 
 #include <cstdint>
@@ -18,7 +19,9 @@
 namespace langground::trainer {
 
 struct ProbeSet {
-  at::Tensor features;     // [N, latent_dim] float, the frozen encoder's output per first frame
+  // [N, latent_dim] float, the frozen encoder's output per first frame; for the conv network the
+  // frames themselves, [N, 3, H, W] uint8 (scaled to [0, 1] as they are used, as in A3C).
+  at::Tensor features;
   at::Tensor instruction;  // [N] int64, rows of the instruction token table
   at::Tensor label;        // [N] int64, the target's slot counted left to right
   std::vector<std::string> target_class;  // [N], for the per-class breakdown
@@ -43,6 +46,10 @@ class SlotProbe {
   // layout (the head's size). Weights are initialised from `seed`.
   SlotProbe(at::Tensor tokens, at::Tensor lengths, int64_t vocab_size, int64_t latent_dim, int64_t slots,
             uint64_t seed);
+  // The A3C-GA conv network on frames of frame_width x frame_height, trained end to end.
+  static SlotProbe for_frames(at::Tensor tokens, at::Tensor lengths, int64_t vocab_size, int64_t frame_height,
+                              int64_t frame_width, int64_t slots, uint64_t seed);
+  SlotProbe(SlotProbe&&) noexcept;
   ~SlotProbe();
   // Minibatch Adam over `data`; returns each epoch's mean loss. Throws std::invalid_argument for
   // sets whose shapes disagree or whose labels fall outside the slots.
@@ -51,6 +58,7 @@ class SlotProbe {
 
  private:
   struct Impl;
+  explicit SlotProbe(std::unique_ptr<Impl> impl);
   std::unique_ptr<Impl> impl_;
 };
 
