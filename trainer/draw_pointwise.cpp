@@ -118,7 +118,9 @@ LANGGROUND_INLINE void gaussian_row(float mu, float k, int64_t size, float* out)
   float total = 0;
   for (int64_t l = 0; l < kLanes; ++l) total += sum[l];
   const F8 inv = splat(1.0f / total);
-  for_lanes(size, [&](int64_t a, int64_t count) LANGGROUND_INLINE_LAMBDA { store_n(out + a, load_n(out + a, count) * inv, count); });
+  for_lanes(size, [&](int64_t a, int64_t count) LANGGROUND_INLINE_LAMBDA {
+    store_n(out + a, load_n(out + a, count) * inv, count);
+  });
 }
 
 LANGGROUND_INLINE void lstm_body(const float* gates, float* c, float* h, int64_t rows, int64_t hidden) {
