@@ -42,8 +42,8 @@ struct Preset {
 // worker: more updates per env step than 32, at ~1,060 steps/s against ~1,220 (measured).
 const Preset kPresets[] = {
     {"quick", 1000, 10, 256, 1, 400000, 16, 500,
-     "18-20 minutes on an AVX2-only CPU (10 beta-DRAW epochs at 240-260 frames/s, 400k A3C steps at "
-     "790-860 steps/s), less with AVX-512"},
+     "14-20 minutes on an AVX2-only CPU (10 beta-DRAW epochs at 240-310 frames/s, 400k A3C steps at "
+     "790-1,100 steps/s), less with AVX-512"},
     {"paper", 1000, 1000, 512, 20, 10000000, 16, 1000,
      "about 16 h: 1000 beta-DRAW epochs on the ~14k frames of 1000 Medium episodes (~47 s each at "
      "the ~307 frames/s the training loop reaches) and 10M A3C steps (~2.6 h at ~1,060 steps/s)"},
