@@ -314,6 +314,8 @@ TEST(Cli, ExitStatuses) {
   EXPECT_EQ(run_cli("encode --ckpt c"), 2);
   EXPECT_EQ(run_cli("train-draw --data d --out o --epochs many"), 2);
   EXPECT_EQ(run_cli("train-draw --data /nonexistent/d --out /tmp/x.pt"), 1);
+  // A frame size is the conv probe's; a latent probe is refused before it connects anywhere.
+  EXPECT_EQ(run_cli("probe --encoder-ckpt /nonexistent/draw.pt --width 64"), 2);
 }
 
 }  // namespace

@@ -46,8 +46,8 @@ int cmd_probe(int argc, char** argv) {
   args.flag("encoder", "latent|conv", "a frozen checkpoint's latent, or the A3C-GA conv network from pixels",
             "latent")
       .flag("encoder-ckpt", "CKPT", "beta-DRAW or VAE checkpoint (train-draw --out); latent only", "")
-      .flag("width", "PX", "conv only: frame width", "300")
-      .flag("height", "PX", "conv only: frame height", "168")
+      .flag("width", "PX", "conv only: frame width (0: the conv policy's own)", "0")
+      .flag("height", "PX", "conv only: frame height (0: the conv policy's own)", "0")
       .flag("difficulty", "easy|medium|hard", "layout (Easy shows every object in the first frame)", "easy")
       .flag("fit-episodes", "N", "first frames to fit on", "4000")
       .flag("heldout-episodes", "N", "first frames of new layouts, train instructions", "1000")
@@ -60,6 +60,8 @@ int cmd_probe(int argc, char** argv) {
       .flag("scenario", "NAME", "server scenario", "benchmark");
   add_connection_flags(args);
   if (!args.parse(argc, argv)) return 0;
+  if (args.str("encoder") != "conv" && (args.has("width") || args.has("height")))
+    throw UsageError("--width/--height are for --encoder conv; a latent probe sees its checkpoint's frame size");
   ProbeRunOptions o;
   o.encoder = args.str("encoder");
   o.encoder_checkpoint = args.str("encoder-ckpt");
@@ -78,8 +80,8 @@ int cmd_probe(int argc, char** argv) {
   o.probe.seed = o.seed;
   auto client = connect(connection_options(args));
   const ProbeRunResult r = run_slot_probe(*client, o);
-  const std::string what = o.encoder == "conv" ? "the A3C-GA conv network on " + std::to_string(o.conv_width) +
-                                                      "x" + std::to_string(o.conv_height) + " frames"
+  const std::string what = o.encoder == "conv" ? "the A3C-GA conv network on " + std::to_string(r.frame_width) +
+                                                      "x" + std::to_string(r.frame_height) + " frames"
                                                 : o.encoder_checkpoint;
   std::printf("probe: %s on %s, %lld slots (chance %.2f); loss %.3f after epoch 1, %.3f after %zu\n",
               what.c_str(), o.difficulty.c_str(), static_cast<long long>(r.slots), 1.0 / r.slots,

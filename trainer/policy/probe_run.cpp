@@ -7,6 +7,7 @@
 #include "trainer/connection.h"
 #include "trainer/encoder.h"
 #include "trainer/policy/observation.h"
+#include "trainer/policy/policy_net.h"
 #include "trainer/policy/scripted_agent.h"
 #include "trainer/policy/sdk_env_batch.h"
 #include "trainer/policy/vocabulary.h"
@@ -55,6 +56,13 @@ ProbeRunResult run_slot_probe(Client& client, const ProbeRunOptions& o) {
     throw std::invalid_argument("probe: --encoder must be latent or conv, got '" + o.encoder + "'");
   if (!conv && o.encoder_checkpoint.empty())
     throw std::invalid_argument("probe needs --encoder-ckpt (a train-draw checkpoint), or --encoder conv");
+  if (!conv && (o.conv_width != 0 || o.conv_height != 0))
+    throw std::invalid_argument("probe: --width/--height (" + std::to_string(o.conv_width) + "x" +
+                                std::to_string(o.conv_height) +
+                                ") are for --encoder conv; a latent probe sees its checkpoint's frame size");
+  if (o.conv_width < 0 || o.conv_height < 0)
+    throw std::invalid_argument("probe: frame size " + std::to_string(o.conv_width) + "x" +
+                                std::to_string(o.conv_height) + " (0 takes the conv policy's own)");
   if (conv && !o.encoder_checkpoint.empty())
     throw std::invalid_argument("probe: --encoder conv learns from the pixels; it takes no --encoder-ckpt (got " +
                                 o.encoder_checkpoint + ")");
@@ -66,14 +74,19 @@ ProbeRunResult run_slot_probe(Client& client, const ProbeRunOptions& o) {
   if (!conv) encoder = std::make_unique<Encoder>(o.encoder_checkpoint);
   const Vocabulary vocab = Vocabulary::from_instructions(train_instructions(""));
   InstructionTable table(&vocab);
-  const int width = conv ? o.conv_width : static_cast<int>(encoder->config().width);
-  const int height = conv ? o.conv_height : static_cast<int>(encoder->config().height);
+  const PolicyConfig policy_default;
+  const int conv_width = o.conv_width > 0 ? o.conv_width : static_cast<int>(policy_default.frame_width);
+  const int conv_height = o.conv_height > 0 ? o.conv_height : static_cast<int>(policy_default.frame_height);
+  const int width = conv ? conv_width : static_cast<int>(encoder->config().width);
+  const int height = conv ? conv_height : static_cast<int>(encoder->config().height);
   auto frames_of = [&](const std::string& split, uint64_t seed, int episodes, int64_t* slots) {
     return first_frames(client, encoder.get(), table,
                         env_options(o.scenario, o.difficulty, split, width, height, seed, 0.0), episodes, o.envs,
                         slots);
   };
   ProbeRunResult r;
+  r.frame_width = width;
+  r.frame_height = height;
   // Three disjoint seed ranges: the held-out and zero-shot layouts are never fitted.
   const ProbeSet fit = frames_of("train", o.seed, o.fit_episodes, &r.slots);
   const ProbeSet heldout = frames_of("train", o.seed + 1000000007ull, o.heldout_episodes, &r.slots);

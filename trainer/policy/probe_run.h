@@ -16,7 +16,9 @@ namespace langground::trainer {
 struct ProbeRunOptions {
   std::string encoder = "latent";  // "latent": the checkpoint's frozen encoder; "conv": A3C-GA from pixels
   std::string encoder_checkpoint;  // latent only
-  int conv_width = 300, conv_height = 168;  // conv only: the frames it sees
+  // conv only: the frames it sees; 0 takes the conv policy's own (PolicyConfig). A latent probe
+  // sees the checkpoint's frame size and rejects these.
+  int conv_width = 0, conv_height = 0;
   std::string difficulty = "easy";
   std::string scenario = "benchmark";
   int fit_episodes = 4000, heldout_episodes = 1000, zsl_episodes = 1000, envs = 16;
@@ -26,6 +28,7 @@ struct ProbeRunOptions {
 
 struct ProbeRunResult {
   int64_t slots = 0;
+  int frame_width = 0, frame_height = 0;  // the frames the probe saw
   std::vector<double> losses;  // per epoch
   ProbeScore fit, heldout, zsl;
 };
