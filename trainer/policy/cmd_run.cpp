@@ -26,6 +26,7 @@ struct Preset {
   int64_t collect_episodes;
   int64_t draw_epochs;
   int64_t draw_hidden;  // beta-DRAW's encoder and decoder LSTM size
+  int64_t draw_batch;   // frames per beta-DRAW step
   double beta;
   int64_t policy_steps;
   int envs_per_worker;  // A3C envs per worker (2 workers)
@@ -40,11 +41,14 @@ struct Preset {
 // (probe 0.55 / 0.51 against 0.54 / 0.45; greedy MT 0.39 / ZSL 0.35 against 0.37 / 0.33 after
 // 400 k A3C steps); 8 epochs and 320 k steps (16 minutes) fell to 0.25 / 0.27. 16 envs per
 // worker: more updates per env step than 32, at ~1,060 steps/s against ~1,220 (measured).
+// Batches of 32 frames instead of the paper's 64: twice the Adam steps in 10 epochs for ~8% more
+// time (257 against 278 frames/s), and a latent that holds more of the grounding (probe 0.51 /
+// 0.44 against 0.42 / 0.40); 16 was slower still (210 frames/s) and no better (0.50 / 0.41).
 const Preset kPresets[] = {
-    {"quick", 1000, 10, 256, 1, 400000, 16, 500,
-     "14-20 minutes on an AVX2-only CPU (10 beta-DRAW epochs at 240-310 frames/s, 400k A3C steps at "
+    {"quick", 1000, 10, 256, 32, 1, 400000, 16, 500,
+     "15-20 minutes on an AVX2-only CPU (10 beta-DRAW epochs at 240-290 frames/s, 400k A3C steps at "
      "790-1,100 steps/s), less with AVX-512"},
-    {"paper", 1000, 1000, 512, 20, 10000000, 16, 1000,
+    {"paper", 1000, 1000, 512, 64, 20, 10000000, 16, 1000,
      "about 16 h: 1000 beta-DRAW epochs on the ~14k frames of 1000 Medium episodes (~47 s each at "
      "the ~307 frames/s the training loop reaches) and 10M A3C steps (~2.6 h at ~1,060 steps/s)"},
 };
@@ -111,8 +115,10 @@ int cmd_run(int argc, char** argv) {
   td.beta = args.number("beta") > 0 ? args.number("beta") : preset.beta;
   td.epochs = preset.draw_epochs;
   td.model.enc_hidden = td.model.dec_hidden = preset.draw_hidden;
-  std::printf("[2/4] training beta-DRAW (beta = %g, LSTMs of %lld, %lld epochs)\n", td.beta,
-              static_cast<long long>(preset.draw_hidden), static_cast<long long>(td.epochs));
+  td.batch = preset.draw_batch;
+  std::printf("[2/4] training beta-DRAW (beta = %g, LSTMs of %lld, %lld epochs of batch %lld)\n", td.beta,
+              static_cast<long long>(preset.draw_hidden), static_cast<long long>(td.epochs),
+              static_cast<long long>(td.batch));
   td.seed = seed;
   TrainDrawResult dr = train_draw(td);
   std::printf("      loss %.1f per frame, %.0f frames/s (%.0f s)\n", dr.last_loss, dr.frames_per_s, seconds_since(t0));
