@@ -41,9 +41,10 @@ struct Preset {
 // (probe 0.55 / 0.51 against 0.54 / 0.45; greedy MT 0.39 / ZSL 0.35 against 0.37 / 0.33 after
 // 400 k A3C steps); 8 epochs and 320 k steps (16 minutes) fell to 0.25 / 0.27. 16 envs per
 // worker: more updates per env step than 32, at ~1,060 steps/s against ~1,220 (measured).
-// Batches of 32 frames instead of the paper's 64: twice the Adam steps in 10 epochs for ~8% more
-// time (257 against 278 frames/s), and a latent that holds more of the grounding (probe 0.51 /
-// 0.44 against 0.42 / 0.40); 16 was slower still (210 frames/s) and no better (0.50 / 0.41).
+// Batches of 32 frames instead of the paper's 64: twice the Adam steps in 10 epochs for 8-35% more
+// time (210-257 against 278-283 frames/s, two seeds), and a latent that holds more of the
+// grounding (probe 0.51-0.52 / 0.44-0.48 against 0.42-0.44 / 0.40-0.43); 16 was slower still and
+// no better (0.50 / 0.41).
 const Preset kPresets[] = {
     {"quick", 1000, 10, 256, 32, 1, 400000, 16, 500,
      "15-20 minutes on an AVX2-only CPU (10 beta-DRAW epochs at 240-290 frames/s, 400k A3C steps at "
