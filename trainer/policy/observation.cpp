@@ -59,6 +59,8 @@ at::Tensor frames_to_tensor(const std::vector<StepResult>& batch) {
   return frames_hwc(batch).permute({0, 3, 1, 2}).contiguous();
 }
 
+at::Tensor scaled_frames(const at::Tensor& frames) { return frames.to(torch::kFloat32).div_(255.0); }
+
 at::Tensor policy_features(const std::vector<StepResult>& batch, const Encoder* encoder) {
   torch::NoGradGuard no_grad;
   // The encoder runs in inference mode; its output is copied into an ordinary tensor so that the
@@ -66,7 +68,7 @@ at::Tensor policy_features(const std::vector<StepResult>& batch, const Encoder* 
   if (encoder) return encoder->encode(frames_to_tensor(batch)).clone();
   // HWC is NCHW stored channels-last; `to` keeps those strides, so no transpose is made here (the
   // bf16 conv layers take channels-last as it is).
-  return frames_hwc(batch).permute({0, 3, 1, 2}).to(torch::kFloat32).div_(255.0);
+  return scaled_frames(frames_hwc(batch).permute({0, 3, 1, 2}));
 }
 
 }  // namespace langground::trainer

@@ -37,6 +37,9 @@ class InstructionTable {
 // uint8 [B, 3, H, W] from the batch's RGB (HWC) frames; all frames must share one size.
 at::Tensor frames_to_tensor(const std::vector<StepResult>& batch);
 
+// uint8 frames -> float in [0, 1], the scale the conv network sees them at (strides kept).
+at::Tensor scaled_frames(const at::Tensor& frames);
+
 // What the policy consumes for the batch: the frozen encoder's latent means (draw / vae) or the
 // frames scaled to [0, 1] (conv: float [B, 3, H, W] stored channels-last). `encoder` may be null
 // for conv.

@@ -4,6 +4,7 @@
 #include <stdexcept>
 #include <torch/torch.h>
 
+#include "trainer/policy/observation.h"
 #include "trainer/policy/policy_net.h"
 
 namespace langground::trainer {
@@ -32,7 +33,7 @@ struct SlotProbe::Impl {
     const at::Tensor instructions = net->embed_instructions(tokens, lengths);
     const int64_t n = index.size(0);
     at::Tensor features = data.features.index_select(0, index);
-    if (!config.uses_latent()) features = features.to(torch::kFloat32).div_(255.0);
+    if (!config.uses_latent()) features = scaled_frames(features);
     return net->step(features, instructions.index_select(0, data.instruction.index_select(0, index)),
                      torch::zeros({n}, torch::kInt64), net->initial_state(n))
         .logits;
