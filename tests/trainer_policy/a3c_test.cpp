@@ -80,6 +80,21 @@ TEST(A3C, TrainingStepsImproveATinyPolicyOnAScriptedTask) {
   EXPECT_GT(after, 0.9) << "before " << before;
 }
 
+TEST(A3C, ConcurrentWorkersStopAtTheBudgetRoundedUpToARollout) {
+  // Each worker claims its rollout's env steps before it starts one, so workers running side by
+  // side end at the budget, not a rollout or more past it per worker still running.
+  for (const int64_t budget : {7 * 4 * 8, 7 * 4 * 8 + 1}) {
+    A3CConfig cfg = small_config(1, "");
+    cfg.workers = 3;
+    cfg.total_steps = budget;
+    A3CTrainer trainer(cfg, fresh_bundle(1), nullptr);
+    const TrainCounters c = trainer.train(scripted_envs());
+    const int64_t rollout_steps = cfg.rollout * cfg.envs_per_worker;
+    EXPECT_EQ(c.env_steps, (budget + rollout_steps - 1) / rollout_steps * rollout_steps) << "budget " << budget;
+    EXPECT_EQ(c.updates * rollout_steps, c.env_steps);
+  }
+}
+
 TEST(A3C, RolloutReplaysLearnTheTaskFromFewerEnvSteps) {
   // A quarter of the env steps the A3C test above needs, each rollout learned from four times
   // (one A3C pass, three PPO-clipped replays); replays add updates, not env steps.

@@ -2,20 +2,23 @@
 # Torch-free pieces in their own small library (fast to compile).
 add_library(langground_policy_core STATIC
   vocabulary.cpp
+  a3c_config.cpp
   gae.cpp
   scripted_agent.cpp
   report.cpp
+  train_log.cpp
 )
 target_include_directories(langground_policy_core PUBLIC ${PROJECT_SOURCE_DIR}
   ${PROJECT_SOURCE_DIR}/client_sdk/include)
 target_link_libraries(langground_policy_core PUBLIC opencv_core opencv_imgproc opencv_imgcodecs
-  PRIVATE nlohmann_json::nlohmann_json)
+  PRIVATE langground_sim nlohmann_json::nlohmann_json)
 
 # LibTorch parts (each TU ~15 s to compile).
 add_library(langground_policy STATIC
   policy_net.cpp
   observation.cpp
   actor_critic_loss.cpp
+  policy_checkpoint.cpp
   a3c.cpp
   evaluate.cpp
   bench_conv.cpp

@@ -1,63 +1,31 @@
 #include "trainer/policy/a3c.h"
 
-#include <fcntl.h>
 #include <sys/stat.h>
-#include <unistd.h>
 
 #include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
-#include <cstdlib>
+#include <cstring>
 #include <deque>
 #include <exception>
 #include <fstream>
 #include <mutex>
-#include <sstream>
 #include <string>
 #include <nlohmann/json.hpp>
 #include <thread>
 #include <torch/torch.h>
 
-#include "server/sim/atomic_file.h"
 #include "trainer/encoder.h"
 #include "trainer/policy/actor_critic_loss.h"
 #include "trainer/policy/gae.h"
 #include "trainer/policy/observation.h"
+#include "trainer/policy/train_log.h"
 
 namespace langground::trainer {
 
 using nlohmann::json;
-
-void A3CConfig::validate() const {
-  auto bad = [](const std::string& f, double v, const std::string& rule) {
-    throw std::invalid_argument("A3C config: " + f + " = " + std::to_string(v) + ": " + rule);
-  };
-  if (workers < 1 || workers > 64) bad("workers", workers, "must be in [1, 64]");
-  if (envs_per_worker < 1 || envs_per_worker > 1024) bad("envs_per_worker", envs_per_worker, "must be in [1, 1024]");
-  if (rollout < 1 || rollout > 1000) bad("rollout", rollout, "must be in [1, 1000]");
-  if (!(gamma > 0 && gamma <= 1)) bad("gamma", gamma, "must be in (0, 1]");
-  if (!(tau >= 0 && tau <= 1)) bad("tau", tau, "must be in [0, 1]");
-  if (!(entropy_coef >= 0)) bad("entropy_coef", entropy_coef, "must be >= 0");
-  if (!(value_coef >= 0)) bad("value_coef", value_coef, "must be >= 0");
-  if (!(grad_clip > 0)) bad("grad_clip", grad_clip, "must be > 0");
-  if (rollout_epochs < 1 || rollout_epochs > 32) bad("rollout_epochs", rollout_epochs, "must be in [1, 32]");
-  if (!(ratio_clip > 0 && ratio_clip < 1)) bad("ratio_clip", ratio_clip, "must be in (0, 1)");
-  if (!(lr > 0 && lr < 1)) bad("lr", lr, "must be in (0, 1)");
-  if (optimizer != "adam" && optimizer != "sgd")
-    throw std::invalid_argument("A3C config: optimizer = " + optimizer + ": expected adam or sgd");
-  if (total_steps < 1) bad("total_steps", static_cast<double>(total_steps), "must be >= 1");
-  if (lr_schedule != "constant" && lr_schedule != "linear")
-    throw std::invalid_argument("A3C config: lr_schedule = " + lr_schedule + ": expected constant or linear");
-  if (segment_updates < 1) bad("segment_updates", static_cast<double>(segment_updates), "must be >= 1");
-}
-
-double learning_rate_at(const A3CConfig& c, int64_t env_steps) {
-  if (c.lr_schedule == "constant") return c.lr;
-  const double left = 1.0 - static_cast<double>(env_steps) / static_cast<double>(c.total_steps);
-  return c.lr * std::clamp(left, 0.0, 1.0);
-}
 
 namespace {
 
@@ -67,137 +35,6 @@ uint64_t mix_seed(uint64_t seed, uint64_t a, uint64_t b) {
   z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
   z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
   return z ^ (z >> 31);
-}
-
-at::Tensor json_to_tensor(const json& j) {
-  const std::string s = j.dump();
-  auto t = torch::empty({static_cast<int64_t>(s.size())}, torch::kUInt8);
-  std::memcpy(t.data_ptr<uint8_t>(), s.data(), s.size());
-  return t;
-}
-
-json tensor_to_json(const at::Tensor& t) {
-  auto c = t.contiguous();
-  return json::parse(std::string(reinterpret_cast<const char*>(c.data_ptr<uint8_t>()), c.numel()));
-}
-
-json counters_json(const TrainCounters& c) {
-  return {{"env_steps", c.env_steps}, {"updates", c.updates}, {"episodes", c.episodes},
-          {"successes", c.successes}, {"wall_seconds", c.wall_seconds}};
-}
-
-TrainCounters counters_from(const json& j) {
-  TrainCounters c;
-  c.env_steps = j.at("env_steps").get<int64_t>();
-  c.updates = j.at("updates").get<int64_t>();
-  c.episodes = j.at("episodes").get<int64_t>();
-  c.successes = j.at("successes").get<int64_t>();
-  c.wall_seconds = j.at("wall_seconds").get<double>();
-  return c;
-}
-
-void save_archive(const std::string& path, const PolicyBundle& b, torch::optim::Optimizer* opt,
-                  const std::string& opt_kind, const std::vector<int64_t>& worker_updates) {
-  torch::serialize::OutputArchive ar, policy_ar;
-  b.net->save(policy_ar);
-  ar.write("policy", policy_ar);
-  if (opt) {
-    torch::serialize::OutputArchive opt_ar;
-    opt->save(opt_ar);
-    ar.write("optimizer", opt_ar);
-  }
-  json meta = {{"format", "langground-policy-1"},
-               {"policy_config", json::parse(b.net->config().to_json())},
-               {"vocab", b.vocab.words()},
-               {"encoder_checkpoint", b.encoder_checkpoint},
-               {"counters", counters_json(b.counters)},
-               {"optimizer", opt ? opt_kind : ""},
-               {"worker_updates", worker_updates}};
-  ar.write("meta", json_to_tensor(meta));
-  const std::string tmp = path + ".tmp";
-  ar.save_to(tmp);
-  if (const int fd = ::open(tmp.c_str(), O_RDONLY); fd >= 0) {  // durable before it replaces the old one
-    ::fsync(fd);
-    ::close(fd);
-  }
-  if (std::rename(tmp.c_str(), path.c_str()) != 0)
-    throw std::runtime_error("cannot move checkpoint into place at '" + path + "'");
-}
-
-struct LoadedArchive {
-  PolicyBundle bundle;
-  std::string optimizer_kind;
-  std::vector<int64_t> worker_updates;
-  std::unique_ptr<torch::serialize::InputArchive> archive;
-};
-
-LoadedArchive load_archive(const std::string& path) {
-  struct stat st;
-  if (::stat(path.c_str(), &st) != 0) throw std::runtime_error("policy checkpoint '" + path + "' does not exist");
-  LoadedArchive out;
-  out.archive = std::make_unique<torch::serialize::InputArchive>();
-  try {
-    out.archive->load_from(path);
-    at::Tensor meta_t;
-    out.archive->read("meta", meta_t);
-    json meta = tensor_to_json(meta_t);
-    if (meta.at("format") != "langground-policy-1") throw std::runtime_error("unknown format");
-    PolicyConfig cfg = PolicyConfig::from_json(meta.at("policy_config").dump());
-    out.bundle.vocab = Vocabulary::from_words(meta.at("vocab").get<std::vector<std::string>>());
-    out.bundle.encoder_checkpoint = meta.at("encoder_checkpoint").get<std::string>();
-    out.bundle.counters = counters_from(meta.at("counters"));
-    out.optimizer_kind = meta.at("optimizer").get<std::string>();
-    out.worker_updates = meta.at("worker_updates").get<std::vector<int64_t>>();
-    out.bundle.net = make_policy(cfg);
-    torch::serialize::InputArchive policy_ar;
-    out.archive->read("policy", policy_ar);
-    out.bundle.net->load(policy_ar);
-  } catch (const std::exception& e) {
-    throw std::runtime_error("cannot load policy checkpoint '" + path + "': " + e.what());
-  }
-  return out;
-}
-
-constexpr const char* kTrainLogHeader =
-    "wall_s,env_steps,updates,episodes,mean_reward,train_accuracy,steps_per_s,policy_entropy";
-
-// The env steps (the second field) of a log row, or -1 for a row that does not hold them.
-long long row_env_steps(const std::string& row) {
-  const size_t comma = row.find(',');
-  if (comma == std::string::npos) return -1;
-  const char* first = row.c_str() + comma + 1;
-  char* end = nullptr;
-  const long long steps = std::strtoll(first, &end, 10);
-  return end == first || *end != ',' ? -1 : steps;
-}
-
-// Readies a resumed run's log to be appended to. Rows past the checkpoint's env steps were logged
-// after its last checkpoint and are trained again from it: they go, or the log would hold those
-// steps twice (a run stopped by a kill, or by a second Ctrl-C). A log written before the entropy
-// column existed gets the column's name in its header (its rows simply lack the last field).
-void prepare_log_for_resume(const std::string& path, int64_t checkpoint_steps) {
-  std::ifstream in(path);
-  std::string header;
-  if (!in || !std::getline(in, header)) return;
-  bool changed = false;
-  if (header != kTrainLogHeader && std::string(kTrainLogHeader).rfind(header, 0) == 0) {
-    header = kTrainLogHeader;
-    changed = true;
-  }
-  std::string kept = header + "\n", row;
-  while (std::getline(in, row)) {
-    // A row is kept if it is whole (a process killed mid-write leaves a last line without its
-    // newline) and its env steps lie within the checkpoint.
-    const bool whole = !in.eof();
-    const long long steps = row_env_steps(row);
-    if (!whole || steps < 0 || steps > checkpoint_steps) {
-      changed = true;
-      continue;
-    }
-    kept += row + "\n";
-  }
-  in.close();
-  if (changed) sim::write_file_atomically(path, kept);
 }
 
 struct EpisodeRecord {
@@ -215,20 +52,6 @@ RecurrentState carried_state(const RecurrentState& next, const at::Tensor& mask)
 
 }  // namespace
 
-PolicyBundle load_policy_checkpoint(const std::string& path) { return load_archive(path).bundle; }
-
-int64_t warm_start_policy(PolicyBundle& bundle, const std::string& path) {
-  const PolicyBundle from = load_policy_checkpoint(path);
-  const std::string ours = bundle.net->config().to_json(), theirs = from.net->config().to_json();
-  if (ours != theirs)
-    throw std::invalid_argument("warm start from '" + path + "': it holds the policy " + theirs + ", this run builds " + ours);
-  if (from.vocab.words() != bundle.vocab.words())
-    throw std::invalid_argument("warm start from '" + path + "': its vocabulary (" + std::to_string(from.vocab.size()) +
-                                " tokens) is not this run's (" + std::to_string(bundle.vocab.size()) + " tokens)");
-  copy_parameters(*bundle.net, *from.net);
-  return from.counters.env_steps;
-}
-
 struct A3CTrainer::Impl {
   A3CConfig cfg;
   PolicyBundle bundle;
@@ -236,6 +59,10 @@ struct A3CTrainer::Impl {
   std::unique_ptr<torch::optim::Optimizer> opt;
   std::mutex mu;  // shared gradients, the optimizer step, counters, the log
   std::atomic<int64_t> env_steps{0};
+  // Env steps promised to rollouts begun (env_steps counts those finished). A worker claims its
+  // rollout's steps before it starts, so concurrent workers never overshoot total_steps by
+  // rollouts the others were already running: a run ends at total_steps rounded up to a rollout.
+  std::atomic<int64_t> steps_claimed{0};
   std::atomic<bool> stop{false};
   bool interrupted = false;
   std::vector<int64_t> worker_updates;
@@ -272,7 +99,7 @@ struct A3CTrainer::Impl {
     if (cfg.out_dir.empty()) return;
     bundle.counters.env_steps = env_steps.load();
     bundle.counters.wall_seconds = wall();
-    save_archive(path("policy.pt"), bundle, opt.get(), cfg.optimizer, worker_updates);
+    save_training_checkpoint(path("policy.pt"), bundle, opt.get(), cfg.optimizer, worker_updates);
   }
 
   // Copies a worker's gradients into the shared model and takes one optimizer step. Holds `mu`.
@@ -319,6 +146,34 @@ struct A3CTrainer::Impl {
   }
 
   ActorCriticWeights loss_weights() const { return {cfg.entropy_coef, cfg.value_coef, cfg.ratio_clip}; }
+
+  // Continues from DIR/policy.pt: weights, counters, the optimizer's state (when it is the same
+  // kind) and each worker's place in its reseeding schedule.
+  void resume() {
+    TrainingCheckpoint prev = load_training_checkpoint(path("policy.pt"));
+    if (prev.bundle.net->config().to_json() != bundle.net->config().to_json())
+      throw std::runtime_error("cannot resume from '" + path("policy.pt") + "': it holds a different policy (" +
+                               prev.bundle.net->config().to_json() + ")");
+    copy_parameters(*bundle.net, *prev.bundle.net);
+    bundle.counters = prev.bundle.counters;
+    // The archive brings its learning rate back; this run's --lr wins (a lower rate to finish a
+    // run is the usual reason to resume with another one), as config.json records.
+    if (prev.restore_optimizer(*opt, cfg.optimizer))
+      for (auto& group : opt->param_groups()) group.options().set_lr(cfg.lr);
+    if (static_cast<int>(prev.worker_updates.size()) == cfg.workers) worker_updates = prev.worker_updates;
+    if (!cfg.quiet)
+      std::printf("resuming from %s at %lld env steps\n", path("policy.pt").c_str(),
+                  static_cast<long long>(bundle.counters.env_steps));
+  }
+
+  // DIR/config.json: this run's settings (a resumed run records the settings it goes on with).
+  void write_run_config() const {
+    std::ofstream(path("config.json")) << json{{"a3c", json::parse(cfg.to_json())},
+                                               {"policy", json::parse(bundle.net->config().to_json())},
+                                               {"encoder_checkpoint", bundle.encoder_checkpoint}}
+                                              .dump(1)
+                                       << "\n";
+  }
 
   void run_worker(int w, EnvBatch& envs);
 };
@@ -377,7 +232,7 @@ void A3CTrainer::Impl::run_worker(int w, EnvBatch& envs) {
       // resumed segment sees the same rows in the same order.
       table = InstructionTable(&bundle.vocab);
     }
-    if (env_steps.load() >= cfg.total_steps) break;
+    if (steps_claimed.fetch_add(T * E) >= cfg.total_steps) break;
 
     copy_parameters(*local, *bundle.net);  // unlocked reads of the shared weights are safe
     local->zero_grad();
@@ -484,51 +339,18 @@ TrainCounters A3CTrainer::train(const EnvBatchFactory& make_envs) {
   if (!cfg.out_dir.empty()) {
     ::mkdir(cfg.out_dir.c_str(), 0755);
     struct stat st;
-    if (::stat(m.path("policy.pt").c_str(), &st) == 0) {  // resume
-      LoadedArchive prev = load_archive(m.path("policy.pt"));
-      if (prev.bundle.net->config().to_json() != m.bundle.net->config().to_json())
-        throw std::runtime_error("cannot resume from '" + m.path("policy.pt") +
-                                 "': it holds a different policy (" + prev.bundle.net->config().to_json() + ")");
-      copy_parameters(*m.bundle.net, *prev.bundle.net);
-      m.bundle.counters = prev.bundle.counters;
-      if (prev.optimizer_kind == cfg.optimizer) {
-        torch::serialize::InputArchive opt_ar;
-        prev.archive->read("optimizer", opt_ar);
-        m.opt->load(opt_ar);
-        // The archive brings its learning rate back; this run's --lr wins (a lower rate to finish
-        // a run is the usual reason to resume with another one), as config.json records.
-        for (auto& group : m.opt->param_groups()) group.options().set_lr(cfg.lr);
-      }
-      if (static_cast<int>(prev.worker_updates.size()) == cfg.workers) m.worker_updates = prev.worker_updates;
-      if (!cfg.quiet)
-        std::printf("resuming from %s at %lld env steps\n", m.path("policy.pt").c_str(),
-                    static_cast<long long>(m.bundle.counters.env_steps));
-    }
-    std::ofstream(m.path("config.json")) << json{{"a3c", {{"workers", cfg.workers}, {"envs_per_worker", cfg.envs_per_worker},
-                                                           {"rollout", cfg.rollout}, {"gamma", cfg.gamma}, {"tau", cfg.tau},
-                                                           {"entropy_coef", cfg.entropy_coef}, {"value_coef", cfg.value_coef},
-                                                           {"grad_clip", cfg.grad_clip}, {"rollout_epochs", cfg.rollout_epochs},
-                                                           {"ratio_clip", cfg.ratio_clip}, {"optimizer", cfg.optimizer},
-                                                           {"lr", cfg.lr}, {"lr_schedule", cfg.lr_schedule}, {"total_steps", cfg.total_steps}, {"seed", cfg.seed},
-                                                           {"segment_updates", cfg.segment_updates}}},
-                                                  {"policy", json::parse(m.bundle.net->config().to_json())},
-                                                  {"encoder_checkpoint", m.bundle.encoder_checkpoint}}
-                                                 .dump(1)
-                                          << "\n";
+    if (::stat(m.path("policy.pt").c_str(), &st) == 0) m.resume();
+    m.write_run_config();
   }
   m.env_steps = m.bundle.counters.env_steps;
+  m.steps_claimed = m.env_steps.load();
   m.wall_before = m.bundle.counters.wall_seconds;
   m.started = std::chrono::steady_clock::now();
 
   std::vector<std::unique_ptr<EnvBatch>> batches;
   for (int w = 0; w < cfg.workers; ++w) batches.push_back(make_envs(w));
-  std::FILE* log = nullptr;
-  if (!cfg.out_dir.empty()) {
-    const bool fresh = m.bundle.counters.env_steps == 0;
-    if (!fresh) prepare_log_for_resume(m.path("train_log.csv"), m.bundle.counters.env_steps);
-    log = std::fopen(m.path("train_log.csv").c_str(), fresh ? "w" : "a");
-    if (log && fresh) std::fprintf(log, "%s\n", kTrainLogHeader);
-  }
+  std::unique_ptr<TrainLogWriter> log;
+  if (!cfg.out_dir.empty()) log = std::make_unique<TrainLogWriter>(m.path("train_log.csv"), m.bundle.counters.env_steps);
   std::vector<std::thread> threads;
   for (int w = 0; w < cfg.workers; ++w)
     threads.emplace_back([&, w] {
@@ -541,8 +363,12 @@ TrainCounters A3CTrainer::train(const EnvBatchFactory& make_envs) {
       }
     });
   // Progress: a line to stdout and a row to the CSV every log_every_s, until the workers finish.
-  int64_t last_steps = m.env_steps.load();
-  double last_wall = m.wall();
+  const int64_t first_steps = m.env_steps.load();
+  const double first_wall = m.wall();
+  int64_t last_steps = first_steps;
+  double last_wall = first_wall;
+  // The final call adds a row only if the run moved since the last one (else its rate and
+  // entropy would read 0) and prints the rate over this whole run.
   auto report = [&](bool final_row) {
     std::lock_guard<std::mutex> lock(m.mu);
     double reward = 0, acc = 0;
@@ -553,24 +379,28 @@ TrainCounters A3CTrainer::train(const EnvBatchFactory& make_envs) {
     m.entropy_updates = 0;
     const double now = m.wall();
     const int64_t steps = m.env_steps.load();
+    const bool moved = steps != last_steps;
     const double rate = (steps - last_steps) / std::max(1e-9, now - last_wall);
     last_steps = steps;
     last_wall = now;
-    if (log) {
-      std::fprintf(log, "%.2f,%lld,%lld,%lld,%.4f,%.4f,%.1f,%.4f\n", now, static_cast<long long>(steps),
-                   static_cast<long long>(m.bundle.counters.updates), static_cast<long long>(m.bundle.counters.episodes),
-                   reward, acc, rate, entropy);
-      std::fflush(log);
-    }
-    if (!cfg.quiet) {
+    if (log && (moved || !final_row))
+      log->append({now, steps, m.bundle.counters.updates, m.bundle.counters.episodes, reward, acc, rate, entropy});
+    if (cfg.quiet) return;
+    if (final_row) {
+      std::printf("done: %lld/%lld env steps | %.0f steps/s over this run | %lld episodes | last %zu: reward %.3f, "
+                  "success %.2f\n",
+                  static_cast<long long>(steps), static_cast<long long>(cfg.total_steps),
+                  (steps - first_steps) / std::max(1e-9, now - first_wall),
+                  static_cast<long long>(m.bundle.counters.episodes), m.recent.size(), reward, acc);
+    } else {
       const double eta = rate > 0 ? (cfg.total_steps - steps) / rate : 0;
-      std::printf("%s%lld/%lld env steps | %.0f steps/s | %lld episodes | last %zu: reward %.3f, success %.2f | "
+      std::printf("%lld/%lld env steps | %.0f steps/s | %lld episodes | last %zu: reward %.3f, success %.2f | "
                   "entropy %.3f | ETA %.0fs\n",
-                  final_row ? "done: " : "", static_cast<long long>(steps), static_cast<long long>(cfg.total_steps), rate,
+                  static_cast<long long>(steps), static_cast<long long>(cfg.total_steps), rate,
                   static_cast<long long>(m.bundle.counters.episodes), m.recent.size(), reward, acc, entropy,
                   std::max(0.0, eta));
-      std::fflush(stdout);
     }
+    std::fflush(stdout);
   };
   std::atomic<bool> workers_done{false};
   std::thread reporter([&] {
@@ -591,12 +421,9 @@ TrainCounters A3CTrainer::train(const EnvBatchFactory& make_envs) {
   for (auto& t : threads) t.join();
   workers_done = true;
   reporter.join();
-  if (m.failure) {
-    if (log) std::fclose(log);
-    std::rethrow_exception(m.failure);
-  }
+  if (m.failure) std::rethrow_exception(m.failure);
   report(true);
-  if (log) std::fclose(log);
+  log.reset();
   {
     std::lock_guard<std::mutex> lock(m.mu);
     m.checkpoint_locked();

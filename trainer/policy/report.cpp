@@ -9,6 +9,8 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "trainer/policy/train_log.h"
+
 namespace langground::trainer {
 
 using nlohmann::json;
@@ -61,18 +63,10 @@ struct Curve {
 
 Curve read_curve(const std::string& dir, const std::string& label) {
   Curve c{label, {}, {}, {}};
-  std::ifstream in(dir + "/train_log.csv");
-  std::string line;
-  std::getline(in, line);  // header
-  while (std::getline(in, line)) {
-    std::istringstream row(line);
-    std::string f;
-    std::vector<double> v;
-    while (std::getline(row, f, ',')) v.push_back(std::atof(f.c_str()));
-    if (v.size() < 6) continue;
-    c.wall.push_back(v[0]);
-    c.steps.push_back(v[1]);
-    c.accuracy.push_back(v[5]);
+  for (const TrainLogRow& r : read_train_log(dir + "/train_log.csv")) {
+    c.wall.push_back(r.wall_s);
+    c.steps.push_back(static_cast<double>(r.env_steps));
+    c.accuracy.push_back(r.train_accuracy);
   }
   return c;
 }

@@ -1,0 +1,100 @@
+#include "trainer/policy/train_log.h"
+
+#include <gtest/gtest.h>
+
+#include <cstdlib>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <string>
+
+#include "trainer/policy/a3c_config.h"
+
+namespace langground::trainer {
+namespace {
+
+std::string temp_dir() {
+  std::string t = "/tmp/langground-trainlog-XXXXXX";
+  if (!mkdtemp(t.data())) throw std::runtime_error("mkdtemp");
+  return t;
+}
+
+std::string slurp(const std::string& path) {
+  std::ifstream in(path);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+TEST(TrainLog, WriterStartsWithTheHeaderAndReaderReadsItsRowsBack) {
+  const std::string dir = temp_dir(), path = dir + "/train_log.csv";
+  {
+    TrainLogWriter log(path, 0);
+    log.append({5.04, 320, 2, 19, 0.1158, 0.2632, 63.6, 1.0986});
+    log.append({10.05, 800, 5, 66, 0.0394, 0.1970, 95.8, 1.0971});
+  }
+  EXPECT_EQ(slurp(path), std::string(kTrainLogHeader) +
+                             "\n5.04,320,2,19,0.1158,0.2632,63.6,1.0986\n10.05,800,5,66,0.0394,0.1970,95.8,1.0971\n");
+  const std::vector<TrainLogRow> rows = read_train_log(path);
+  ASSERT_EQ(rows.size(), 2u);
+  EXPECT_EQ(rows[1].env_steps, 800);
+  EXPECT_EQ(rows[1].updates, 5);
+  EXPECT_EQ(rows[1].episodes, 66);
+  EXPECT_DOUBLE_EQ(rows[1].train_accuracy, 0.1970);
+  EXPECT_DOUBLE_EQ(rows[1].policy_entropy, 1.0971);
+  std::system(("rm -rf " + dir).c_str());
+}
+
+TEST(TrainLog, ResumeKeepsTheCheckpointsRowsAndUpgradesAnOldHeader) {
+  const std::string dir = temp_dir(), path = dir + "/train_log.csv";
+  const std::string old_header = "wall_s,env_steps,updates,episodes,mean_reward,train_accuracy,steps_per_s";
+  {
+    std::ofstream out(path);
+    out << old_header << "\n1.00,160,5,160,0.2000,0.3000,160.0\n2.00,320,10,300,0.2000,0.3000,160.0\n3.00,4";
+  }
+  {
+    TrainLogWriter log(path, 160);  // the checkpoint covers 160 steps: the 320-step row and the cut row go
+    log.append({4.0, 480, 15, 400, 0.25, 0.35, 150.0, 1.05});
+  }
+  EXPECT_EQ(slurp(path), std::string(kTrainLogHeader) +
+                             "\n1.00,160,5,160,0.2000,0.3000,160.0\n4.00,480,15,400,0.2500,0.3500,150.0,1.0500\n");
+  const std::vector<TrainLogRow> rows = read_train_log(path);
+  ASSERT_EQ(rows.size(), 2u);
+  EXPECT_EQ(rows[0].env_steps, 160);
+  EXPECT_EQ(rows[0].policy_entropy, 0.0);  // the older row has no entropy field
+  EXPECT_EQ(rows[1].env_steps, 480);
+  std::system(("rm -rf " + dir).c_str());
+}
+
+TEST(TrainLog, AnUnwritablePathIsNamedAndAMissingLogReadsEmpty) {
+  try {
+    TrainLogWriter log("/nonexistent-dir/train_log.csv", 0);
+    FAIL() << "a log in a missing directory was opened";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("/nonexistent-dir/train_log.csv"), std::string::npos) << e.what();
+  }
+  EXPECT_TRUE(read_train_log("/nonexistent-dir/train_log.csv").empty());
+  EXPECT_NO_THROW(prepare_train_log_for_resume("/nonexistent-dir/train_log.csv", 100));
+}
+
+TEST(A3CConfigTest, RecordsEverySettingAndNamesABadOne) {
+  A3CConfig c;
+  c.threads_per_worker = 1;
+  c.lr_schedule = "linear";
+  const nlohmann::json j = nlohmann::json::parse(c.to_json());
+  EXPECT_EQ(j.at("threads_per_worker"), 1);
+  EXPECT_EQ(j.at("lr_schedule"), "linear");
+  EXPECT_EQ(j.at("envs_per_worker"), c.envs_per_worker);
+  EXPECT_DOUBLE_EQ(j.at("tau").get<double>(), c.tau);
+  EXPECT_EQ(j.size(), 17u);
+  c.threads_per_worker = -2;
+  try {
+    c.validate();
+    FAIL() << "a negative thread count was accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("threads_per_worker = -2"), std::string::npos) << e.what();
+  }
+}
+
+}  // namespace
+}  // namespace langground::trainer

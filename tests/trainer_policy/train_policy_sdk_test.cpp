@@ -1,0 +1,93 @@
+// train-policy and eval end to end through the client SDK: an embedded server (loopback only) on
+// a domain of this test run's own, the A3C-GA policy trained for a few rollouts, resumed, then
+// evaluated greedily. What a run directory must hold afterwards is what eval, report and a
+// resumed run read back.
+#include <unistd.h>
+
+#include <gtest/gtest.h>
+
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <string>
+
+#include "tests/trainer/test_dirs.h"
+#include "trainer/connection.h"
+#include "trainer/policy/policy_checkpoint.h"
+#include "trainer/policy/policy_runs.h"
+#include "trainer/policy/train_log.h"
+
+namespace langground::trainer {
+namespace {
+
+nlohmann::json read_json(const std::string& path) {
+  std::ifstream in(path);
+  EXPECT_TRUE(in.good()) << path;
+  std::stringstream s;
+  s << in.rdbuf();
+  return nlohmann::json::parse(s.str());
+}
+
+TEST(TrainPolicySdk, TrainsResumesAndEvaluatesThroughTheSdk) {
+  testing::TempDir tmp;
+  ConnectionOptions co;
+  co.embedded = true;
+  co.domain = 100 + int(::getpid() % 100);
+  std::unique_ptr<Client> client = connect(co);
+
+  TrainPolicyOptions o;
+  o.encoder = "conv";
+  o.difficulty = "easy";
+  o.out_dir = tmp.path + "/conv";
+  o.workers = 2;
+  o.envs_per_worker = 2;
+  o.threads_per_worker = 1;
+  o.total_steps = 160;  // two rollouts of 20 steps on 2 envs per worker
+  o.seed = 3;
+  o.log_every_s = 0.2;
+  ASSERT_TRUE(train_policy(*client, o));
+  nlohmann::json run = read_json(o.out_dir + "/run.json");
+  EXPECT_EQ(run.at("label"), "A3C-GA");
+  EXPECT_EQ(run.at("env_steps"), 160);
+  EXPECT_EQ(run.at("difficulty"), "easy");
+  const nlohmann::json config = read_json(o.out_dir + "/config.json");
+  EXPECT_EQ(config.at("a3c").at("envs_per_worker"), 2);
+  EXPECT_EQ(config.at("a3c").at("seed"), 3);
+  EXPECT_EQ(config.at("policy").at("encoder"), "conv");
+  EXPECT_EQ(load_policy_checkpoint(o.out_dir + "/policy.pt").counters.env_steps, 160);
+
+  // The same command with a larger budget resumes: the counters go on, the log is appended to.
+  o.total_steps = 320;
+  ASSERT_TRUE(train_policy(*client, o));
+  run = read_json(o.out_dir + "/run.json");
+  EXPECT_EQ(run.at("env_steps"), 320);
+  const PolicyBundle trained = load_policy_checkpoint(o.out_dir + "/policy.pt");
+  EXPECT_EQ(trained.counters.env_steps, 320);
+  EXPECT_EQ(trained.counters.updates, 8);  // 320 steps in rollouts of 20 steps on 2 envs
+  const std::vector<TrainLogRow> log = read_train_log(o.out_dir + "/train_log.csv");
+  ASSERT_GE(log.size(), 2u);
+  for (size_t i = 1; i < log.size(); ++i) EXPECT_GE(log[i].env_steps, log[i - 1].env_steps) << "row " << i;
+  EXPECT_EQ(log.back().env_steps, 320);
+
+  EvalOptions e;
+  e.policy = o.out_dir + "/policy.pt";
+  e.split = "test";
+  e.episodes = 8;
+  e.envs = 4;
+  e.out = o.out_dir + "/eval-easy-zsl.json";
+  const EvalResult r = evaluate_policy(*client, e);
+  EXPECT_EQ(r.episodes, 8);
+  EXPECT_EQ(r.successes + r.wrong_object + r.timeouts, 8);
+  EXPECT_EQ(read_json(e.out).at("episodes"), 8);
+
+  e.split = "validation";
+  try {
+    evaluate_policy(*client, e);
+    FAIL() << "an unknown split was accepted";
+  } catch (const std::invalid_argument& err) {
+    EXPECT_NE(std::string(err.what()).find("validation"), std::string::npos) << err.what();
+  }
+}
+
+}  // namespace
+}  // namespace langground::trainer

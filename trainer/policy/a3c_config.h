@@ -1,0 +1,53 @@
+// The A3C trainer's settings, checked before a run starts and recorded next to its outputs
+// (config.json). Torch-free.
+#pragma once
+
+#include <atomic>
+#include <cstdint>
+#include <string>
+
+namespace langground::trainer {
+
+struct A3CConfig {
+  int workers = 2;
+  int envs_per_worker = 8;
+  int threads_per_worker = 0;  // LibTorch intra-op threads per worker; 0: cores / workers
+  int rollout = 20;
+  double gamma = 0.99;
+  double tau = 1.0;  // GAE lambda; the paper's baseline uses 1.0
+  double entropy_coef = 0.01;
+  double value_coef = 0.5;
+  double grad_clip = 40.0;
+  // Passes over each rollout, each one update of the shared model: 1 is A3C; K > 1 learns from
+  // the rollout K - 1 more times with PPO's clipped ratio (Schulman et al. 2017), reusing its
+  // advantages. With a frozen latent encoder the replays are cheap (the encoder, not the policy,
+  // is a step's cost: K = 4 ran 266 env steps/s where A3C ran 297, README).
+  int rollout_epochs = 1;
+  double ratio_clip = 0.2;  // PPO's epsilon for the replays
+  std::string optimizer = "adam";  // adam (shared) | sgd (the seed's)
+  double lr = 1e-3;
+  // constant, or linear: annealed from lr to 0 at total_steps (Mnih et al.'s A3C); a lower rate
+  // late in a run measured +0.03 greedy MT here (see the README).
+  std::string lr_schedule = "constant";
+  int64_t total_steps = 100000;  // env steps, all workers together
+  uint64_t seed = 1;
+  // Every `segment_updates` updates of a worker its envs are reseeded and its sampler reseeded
+  // from (seed, worker, segment): checkpoints are taken at those boundaries, so a resumed run
+  // continues exactly as an uninterrupted one would (for one worker; with several, the order in
+  // which their updates interleave is up to the OS).
+  int64_t segment_updates = 200;
+  double log_every_s = 5.0;
+  std::string out_dir;  // checkpoint (policy.pt), train_log.csv, config.json; empty: no files
+  bool quiet = false;
+  // When it turns true (train-policy's SIGINT / SIGTERM handler), every worker stops after its
+  // current update and the run checkpoints, so no finished update is lost. Rerunning resumes from
+  // there; the resume is exact only from a segment boundary (envs restart at a reseed).
+  const std::atomic<bool>* interrupt = nullptr;
+  void validate() const;  // throws std::invalid_argument naming the field and value
+  std::string to_json() const;  // every setting but the interrupt flag, as a JSON object
+};
+
+// The learning rate the schedule gives after `env_steps` env steps (all workers together).
+double learning_rate_at(const A3CConfig& config, int64_t env_steps);
+
+}  // namespace langground::trainer
