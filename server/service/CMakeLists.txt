@@ -9,6 +9,8 @@ add_library(langground_service STATIC
   scenario_art.cpp
   scenario_commands.cpp
   server.cpp
+  server_dispatch.cpp
+  server_workers.cpp
   server_options.cpp
   wire_types.cpp
 )
