@@ -5,6 +5,7 @@ add_library(langground_trainer_core STATIC
   cli_args.cpp
   loss_curve.cpp
   interrupt.cpp
+  output_dir.cpp
 )
 target_include_directories(langground_trainer_core PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(langground_trainer_core

@@ -4,6 +4,7 @@ add_executable(trainer_core_tests
   collector_test.cpp
   cli_args_test.cpp
   interrupt_test.cpp
+  output_dir_test.cpp
 )
 target_link_libraries(trainer_core_tests PRIVATE langground_trainer_core GTest::gtest_main)
 gtest_discover_tests(trainer_core_tests DISCOVERY_TIMEOUT 30)

@@ -95,6 +95,20 @@ TEST(A3C, ConcurrentWorkersStopAtTheBudgetRoundedUpToARollout) {
   }
 }
 
+TEST(A3C, AnUnusableRunDirectoryStopsTheRunBeforeItTrains) {
+  const std::string dir = temp_dir(), file = dir + "/taken";
+  std::ofstream(file) << "not a directory\n";
+  A3CTrainer trainer(small_config(5, file + "/run"), fresh_bundle(1), nullptr);
+  try {
+    trainer.train(scripted_envs());
+    FAIL() << "a run directory under a file was accepted";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find(file + "/run"), std::string::npos) << e.what();
+  }
+  EXPECT_EQ(trainer.bundle().counters.env_steps, 0);
+  std::system(("rm -rf " + dir).c_str());
+}
+
 TEST(A3C, RolloutReplaysLearnTheTaskFromFewerEnvSteps) {
   // A quarter of the env steps the A3C test above needs, each rollout learned from four times
   // (one A3C pass, three PPO-clipped replays); replays add updates, not env steps.

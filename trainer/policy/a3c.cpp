@@ -18,6 +18,7 @@
 #include <torch/torch.h>
 
 #include "trainer/encoder.h"
+#include "trainer/output_dir.h"
 #include "trainer/policy/actor_critic_loss.h"
 #include "trainer/policy/gae.h"
 #include "trainer/policy/observation.h"
@@ -337,7 +338,7 @@ TrainCounters A3CTrainer::train(const EnvBatchFactory& make_envs) {
   m.worker_updates.assign(cfg.workers, 0);
   m.make_optimizer();
   if (!cfg.out_dir.empty()) {
-    ::mkdir(cfg.out_dir.c_str(), 0755);
+    ensure_output_dir(cfg.out_dir, "run");
     struct stat st;
     if (::stat(m.path("policy.pt").c_str(), &st) == 0) m.resume();
     m.write_run_config();

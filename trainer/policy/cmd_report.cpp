@@ -1,11 +1,10 @@
-#include <sys/stat.h>
-
 #include <cstdio>
 #include <sstream>
 
 #include "trainer/cli_args.h"
 #include "server/sim/atomic_file.h"
 #include "trainer/commands.h"
+#include "trainer/output_dir.h"
 #include "trainer/policy/report.h"
 
 namespace langground::trainer {
@@ -23,7 +22,7 @@ int cmd_report(int argc, char** argv) {
     if (!d.empty()) runs.push_back(d);
   if (runs.empty()) throw UsageError("--runs: no run directories given");
   const std::string out = args.str("out");
-  ::mkdir(out.c_str(), 0755);
+  ensure_output_dir(out, "report");
   auto rows = collect_table(runs);
   const std::string md = table_markdown(rows);
   sim::write_file_atomically(out + "/table1.md", md);

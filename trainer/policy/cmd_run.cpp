@@ -1,6 +1,5 @@
 // langground-train run: the whole pipeline on one server (embedded by default): collect frames,
 // train beta-DRAW, train the A3C policy on its latent, evaluate MT and ZSL, print Table 1.
-#include <sys/stat.h>
 
 #include <chrono>
 #include <cstdio>
@@ -10,6 +9,7 @@
 #include "trainer/collector.h"
 #include "trainer/dataset.h"
 #include "trainer/commands.h"
+#include "trainer/output_dir.h"
 #include "trainer/policy/policy_runs.h"
 #include "trainer/policy/report.h"
 #include "trainer/sdk_frame_source.h"
@@ -83,7 +83,7 @@ int cmd_run(int argc, char** argv) {
   const uint64_t seed = args.unsigned_integer("seed");
   const std::string difficulty = args.str("difficulty");
   const int64_t policy_steps = args.integer("policy-steps") > 0 ? args.integer("policy-steps") : preset.policy_steps;
-  ::mkdir(out.c_str(), 0755);
+  ensure_output_dir(out, "run");
   init_torch_runtime(0);  // all cores and flushed denormals before beta-DRAW's first step
   const auto t0 = std::chrono::steady_clock::now();
   std::printf("run --preset %s (expected cost on 2 cores: %s) -> %s\n", preset.name, preset.cost, out.c_str());

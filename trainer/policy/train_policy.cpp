@@ -1,5 +1,4 @@
 // train-policy and eval as library calls (the commands parse flags and call these).
-#include <sys/stat.h>
 
 #include <algorithm>
 #include <cstdio>
@@ -11,6 +10,7 @@
 #include "server/sim/atomic_file.h"
 #include "trainer/checkpoint.h"
 #include "trainer/encoder.h"
+#include "trainer/output_dir.h"
 #include "trainer/policy/a3c.h"
 #include "trainer/policy/policy_runs.h"
 #include "trainer/policy/scripted_agent.h"
@@ -141,7 +141,7 @@ EvalResult evaluate_policy(Client& client, const EvalOptions& o) {
   std::unique_ptr<VideoRecorder> videos;
   StepRecorder record;
   if (o.videos > 0) {
-    ::mkdir(o.video_dir.c_str(), 0755);
+    ensure_output_dir(o.video_dir, "video");
     videos = std::make_unique<VideoRecorder>(o.video_dir, o.videos);
     record = [&](const StepResult& b, int a, const StepResult& after) { (*videos)(b, a, after); };
   }
