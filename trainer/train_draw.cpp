@@ -19,6 +19,7 @@
 #include "trainer/checkpoint.h"
 #include "trainer/dataset.h"
 #include "trainer/loss_curve.h"
+#include "trainer/output_dir.h"
 #include "trainer/torch_runtime.h"
 
 namespace langground::trainer {
@@ -92,9 +93,6 @@ TrainDrawResult train_draw(const TrainDrawOptions& o) {
                                 std::to_string(o.kl_capacity) + " nats over " + std::to_string(o.capacity_epochs) +
                                 " epochs");
   if (o.out_path.empty()) throw std::invalid_argument("train-draw: --out is empty");
-  const fs::path out_dir = fs::absolute(o.out_path).parent_path();
-  if (!fs::is_directory(out_dir))
-    throw std::runtime_error("train-draw: the directory of --out (" + out_dir.string() + ") does not exist");
 
   DatasetReader data(o.data_dir);
   const DatasetInfo& info = data.info();
@@ -131,6 +129,9 @@ TrainDrawResult train_draw(const TrainDrawOptions& o) {
     progress = ck.progress;
     resumed = true;
   } else {
+    // Its folder (with any missing parents) now, not at the end of the first epoch: a checkpoint
+    // that cannot be written would lose the epoch's minutes.
+    ensure_output_dir(fs::absolute(o.out_path).parent_path().string(), "checkpoint");
     torch::manual_seed(o.seed);
     model = make_model(config);
   }

@@ -223,6 +223,19 @@ TEST(TrainDraw, WarmupIsRecordedAndAResumeWithAnotherIsRefused) {
             std::string::npos);
 }
 
+TEST(TrainDraw, MakesTheCheckpointsFolderAndRefusesOneItCannotMakeBeforeTraining) {
+  TempDir tmp;
+  testing::write_synthetic_dataset(tmp.path + "/d", 8);
+  TrainDrawOptions o = tiny_options(tmp.path + "/d", tmp.path + "/new/run/m.pt");
+  o.epochs = 1;
+  EXPECT_EQ(train_draw(o).epochs_done, 1);
+  EXPECT_TRUE(fs::exists(o.out_path));
+  std::ofstream(tmp.path + "/taken") << "a file, not a folder";
+  const std::string msg = error_with(o, [&](TrainDrawOptions& bad) { bad.out_path = tmp.path + "/taken/m.pt"; });
+  EXPECT_NE(msg.find(tmp.path + "/taken"), std::string::npos) << msg;
+  EXPECT_FALSE(fs::exists(loss_csv_path(tmp.path + "/taken/m.pt")));
+}
+
 TEST(Checkpoint, BadFilesGiveClearErrors) {
   TempDir tmp;
   EXPECT_NE(error_of([&] { load_checkpoint(tmp.path + "/missing.pt"); }).find("does not exist"),
@@ -247,8 +260,11 @@ TEST(Checkpoint, BadFilesGiveClearErrors) {
   // Training data that does not exist.
   TrainDrawOptions o = tiny_options(tmp.path + "/nodata", tmp.path + "/x.pt");
   EXPECT_NE(error_of([&] { train_draw(o); }).find("nodata"), std::string::npos);
+  // A missing folder for the checkpoint is made, but only once the data and settings are good:
+  // a run refused for its data leaves nothing behind.
   o = tiny_options(tmp.path + "/nodata", tmp.path + "/no/dir/x.pt");
-  EXPECT_NE(error_of([&] { train_draw(o); }).find("does not exist"), std::string::npos);
+  EXPECT_NE(error_of([&] { train_draw(o); }).find("nodata"), std::string::npos);
+  EXPECT_FALSE(fs::exists(tmp.path + "/no"));
 }
 
 TEST(Encode, DatasetToNpy) {
