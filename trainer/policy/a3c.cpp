@@ -1,7 +1,5 @@
 #include "trainer/policy/a3c.h"
 
-#include <sys/stat.h>
-
 #include <algorithm>
 #include <atomic>
 #include <chrono>
@@ -10,6 +8,7 @@
 #include <cstring>
 #include <deque>
 #include <exception>
+#include <filesystem>
 #include <fstream>
 #include <mutex>
 #include <string>
@@ -339,8 +338,7 @@ TrainCounters A3CTrainer::train(const EnvBatchFactory& make_envs) {
   m.make_optimizer();
   if (!cfg.out_dir.empty()) {
     ensure_output_dir(cfg.out_dir, "run");
-    struct stat st;
-    if (::stat(m.path("policy.pt").c_str(), &st) == 0) m.resume();
+    if (std::filesystem::exists(m.path("policy.pt"))) m.resume();
     m.write_run_config();
   }
   m.env_steps = m.bundle.counters.env_steps;
