@@ -29,7 +29,9 @@ struct A3CConfig {
   // constant, or linear: annealed from lr to 0 at total_steps (Mnih et al.'s A3C); a lower rate
   // late in a run measured +0.03 greedy MT here (see the README).
   std::string lr_schedule = "constant";
-  int64_t total_steps = 100000;  // env steps, all workers together
+  // Env steps, all workers together. Each worker claims a rollout's steps before it runs one,
+  // so a run ends at this budget rounded up to one rollout (rollout x envs_per_worker).
+  int64_t total_steps = 100000;
   uint64_t seed = 1;
   // Every `segment_updates` updates of a worker its envs are reseeded and its sampler reseeded
   // from (seed, worker, segment): checkpoints are taken at those boundaries, so a resumed run
