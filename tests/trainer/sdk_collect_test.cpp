@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 
+#include "tests/trainer/embedded_client.h"
 #include "tests/trainer/test_dirs.h"
 #include "trainer/collector.h"
 #include "trainer/connection.h"
@@ -15,10 +16,7 @@ namespace {
 
 TEST(SdkCollect, RecordsEpisodesThroughTheSdk) {
   testing::TempDir tmp;
-  ConnectionOptions co_server;
-  co_server.embedded = true;
-  co_server.domain = 100 + int(::getpid() % 100);
-  std::unique_ptr<Client> client = connect(co_server);
+  std::unique_ptr<Client> client = testing::connect_embedded_for_test();
   SdkSourceOptions o;
   o.difficulty = "easy";
   o.seed = 11;

@@ -2,22 +2,16 @@
 
 #include <gtest/gtest.h>
 
-#include <cstdlib>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <sstream>
 #include <string>
 
+#include "tests/trainer/test_dirs.h"
 #include "trainer/policy/a3c_config.h"
 
 namespace langground::trainer {
 namespace {
-
-std::string temp_dir() {
-  std::string t = "/tmp/langground-trainlog-XXXXXX";
-  if (!mkdtemp(t.data())) throw std::runtime_error("mkdtemp");
-  return t;
-}
 
 std::string slurp(const std::string& path) {
   std::ifstream in(path);
@@ -27,7 +21,8 @@ std::string slurp(const std::string& path) {
 }
 
 TEST(TrainLog, WriterStartsWithTheHeaderAndReaderReadsItsRowsBack) {
-  const std::string dir = temp_dir(), path = dir + "/train_log.csv";
+  testing::TempDir tmp;
+  const std::string path = tmp.path + "/train_log.csv";
   {
     TrainLogWriter log(path, 0);
     log.append({5.04, 320, 2, 19, 0.1158, 0.2632, 63.6, 1.0986});
@@ -42,11 +37,11 @@ TEST(TrainLog, WriterStartsWithTheHeaderAndReaderReadsItsRowsBack) {
   EXPECT_EQ(rows[1].episodes, 66);
   EXPECT_DOUBLE_EQ(rows[1].train_accuracy, 0.1970);
   EXPECT_DOUBLE_EQ(rows[1].policy_entropy, 1.0971);
-  std::system(("rm -rf " + dir).c_str());
 }
 
 TEST(TrainLog, ResumeKeepsTheCheckpointsRowsAndUpgradesAnOldHeader) {
-  const std::string dir = temp_dir(), path = dir + "/train_log.csv";
+  testing::TempDir tmp;
+  const std::string path = tmp.path + "/train_log.csv";
   const std::string old_header = "wall_s,env_steps,updates,episodes,mean_reward,train_accuracy,steps_per_s";
   {
     std::ofstream out(path);
@@ -63,7 +58,6 @@ TEST(TrainLog, ResumeKeepsTheCheckpointsRowsAndUpgradesAnOldHeader) {
   EXPECT_EQ(rows[0].env_steps, 160);
   EXPECT_EQ(rows[0].policy_entropy, 0.0);  // the older row has no entropy field
   EXPECT_EQ(rows[1].env_steps, 480);
-  std::system(("rm -rf " + dir).c_str());
 }
 
 TEST(TrainLog, AnUnwritablePathIsNamedAndAMissingLogReadsEmpty) {

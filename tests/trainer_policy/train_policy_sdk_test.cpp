@@ -2,8 +2,6 @@
 // a domain of this test run's own, the A3C-GA policy trained for a few rollouts, resumed, then
 // evaluated greedily. What a run directory must hold afterwards is what eval, report and a
 // resumed run read back.
-#include <unistd.h>
-
 #include <gtest/gtest.h>
 
 #include <fstream>
@@ -11,8 +9,8 @@
 #include <sstream>
 #include <string>
 
+#include "tests/trainer/embedded_client.h"
 #include "tests/trainer/test_dirs.h"
-#include "trainer/connection.h"
 #include "trainer/policy/policy_checkpoint.h"
 #include "trainer/policy/policy_runs.h"
 #include "trainer/policy/train_log.h"
@@ -30,10 +28,7 @@ nlohmann::json read_json(const std::string& path) {
 
 TEST(TrainPolicySdk, TrainsResumesAndEvaluatesThroughTheSdk) {
   testing::TempDir tmp;
-  ConnectionOptions co;
-  co.embedded = true;
-  co.domain = 100 + int(::getpid() % 100);
-  std::unique_ptr<Client> client = connect(co);
+  std::unique_ptr<Client> client = testing::connect_embedded_for_test();
 
   TrainPolicyOptions o;
   o.encoder = "conv";

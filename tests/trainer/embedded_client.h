@@ -1,0 +1,20 @@
+// A client of an embedded server (loopback only) on a DDS domain of this test process's own, so
+// test binaries running side by side never share one.
+#pragma once
+
+#include <unistd.h>
+
+#include <memory>
+
+#include "trainer/connection.h"
+
+namespace langground::trainer::testing {
+
+inline std::unique_ptr<Client> connect_embedded_for_test() {
+  ConnectionOptions o;
+  o.embedded = true;
+  o.domain = 100 + int(::getpid() % 100);
+  return connect(o);
+}
+
+}  // namespace langground::trainer::testing
