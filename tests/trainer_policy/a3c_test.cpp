@@ -82,17 +82,93 @@ TEST(A3C, TrainingStepsImproveATinyPolicyOnAScriptedTask) {
 
 TEST(A3C, ConcurrentWorkersStopAtTheBudgetRoundedUpToARollout) {
   // Each worker claims its rollout's env steps before it starts one, so workers running side by
-  // side end at the budget, not a rollout or more past it per worker still running.
-  for (const int64_t budget : {7 * 4 * 8, 7 * 4 * 8 + 1}) {
-    A3CConfig cfg = small_config(1, "");
+  // side end at the budget, not a rollout or more past it per worker still running. In rounds
+  // the last round is cut at the budget (7 or 8 updates: rounds of 3, 3 and 1 or 2).
+  for (const std::string order : {"arrival", "rounds"})
+    for (const int64_t budget : {7 * 4 * 8, 7 * 4 * 8 + 1}) {
+      A3CConfig cfg = small_config(1, "");
+      cfg.workers = 3;
+      cfg.total_steps = budget;
+      cfg.update_order = order;
+      A3CTrainer trainer(cfg, fresh_bundle(1), nullptr);
+      const TrainCounters c = trainer.train(scripted_envs());
+      const int64_t rollout_steps = cfg.rollout * cfg.envs_per_worker;
+      EXPECT_EQ(c.env_steps, (budget + rollout_steps - 1) / rollout_steps * rollout_steps)
+          << order << ", budget " << budget;
+      EXPECT_EQ(c.updates * rollout_steps, c.env_steps) << order;
+    }
+}
+
+void expect_same_weights(const PolicyBundle& a, const PolicyBundle& b) {
+  auto pa = a.net->parameters(), pb = b.net->parameters();
+  ASSERT_EQ(pa.size(), pb.size());
+  for (size_t i = 0; i < pa.size(); ++i) EXPECT_TRUE(torch::equal(pa[i], pb[i])) << "parameter " << i;
+}
+
+TEST(A3C, RoundsRepeatARunWithSeveralWorkersExactly) {
+  // Three workers whose rollouts take different times (worker 1 sleeps): in rounds their updates
+  // land in the same order on the same weights every run, so two runs end in the same policy.
+  auto envs = [](int w) {
+    auto e = std::make_unique<testing::ScriptedEnvBatch>(8, kFrame);
+    if (w == 1) e->set_step_delay(std::chrono::microseconds(300));
+    return e;
+  };
+  std::vector<PolicyBundle> ends;
+  for (int run = 0; run < 2; ++run) {
+    A3CConfig cfg = small_config(30, "");
     cfg.workers = 3;
-    cfg.total_steps = budget;
-    A3CTrainer trainer(cfg, fresh_bundle(1), nullptr);
-    const TrainCounters c = trainer.train(scripted_envs());
-    const int64_t rollout_steps = cfg.rollout * cfg.envs_per_worker;
-    EXPECT_EQ(c.env_steps, (budget + rollout_steps - 1) / rollout_steps * rollout_steps) << "budget " << budget;
-    EXPECT_EQ(c.updates * rollout_steps, c.env_steps);
+    cfg.update_order = "rounds";
+    cfg.rollout_epochs = 2;  // the replays are applied within the worker's turn
+    A3CTrainer trainer(cfg, fresh_bundle(6), nullptr);
+    EXPECT_EQ(trainer.train(envs).updates, 30);
+    ends.push_back(trainer.bundle());
   }
+  expect_same_weights(ends[0], ends[1]);
+}
+
+TEST(A3C, ResumedRoundsRunEqualsAnUninterruptedOne) {
+  // Two workers, 10 updates each, against 5 each and a resume: the checkpoint at a segment
+  // boundary (segment_updates = 5) holds the weights both workers start the next round from.
+  const std::string a_dir = temp_dir(), b_dir = temp_dir();
+  auto config = [](int updates, const std::string& dir) {
+    A3CConfig c = small_config(updates, dir);
+    c.workers = 2;
+    c.update_order = "rounds";
+    return c;
+  };
+  A3CTrainer(config(20, a_dir), fresh_bundle(2), nullptr).train(scripted_envs());
+  A3CTrainer(config(10, b_dir), fresh_bundle(2), nullptr).train(scripted_envs());
+  EXPECT_EQ(load_training_checkpoint(b_dir + "/policy.pt").worker_updates, (std::vector<int64_t>{5, 5}));
+  A3CTrainer(config(20, b_dir), fresh_bundle(77), nullptr).train(scripted_envs());
+  const PolicyBundle a = load_policy_checkpoint(a_dir + "/policy.pt");
+  const PolicyBundle b = load_policy_checkpoint(b_dir + "/policy.pt");
+  expect_same_weights(a, b);
+  EXPECT_EQ(a.counters.env_steps, b.counters.env_steps);
+  EXPECT_EQ(a.counters.episodes, b.counters.episodes);
+  std::system(("rm -rf " + a_dir + " " + b_dir).c_str());
+}
+
+TEST(A3C, AnInterruptedRoundsRunStopsAtARoundBoundary) {
+  // A round that has begun completes, so every worker has made the same number of updates.
+  const std::string dir = temp_dir();
+  std::atomic<bool> interrupt{false};
+  A3CConfig cfg = small_config(100000, dir);
+  cfg.workers = 3;
+  cfg.update_order = "rounds";
+  cfg.interrupt = &interrupt;
+  std::thread pull([&] {
+    std::this_thread::sleep_for(std::chrono::milliseconds(300));
+    interrupt = true;
+  });
+  A3CTrainer trainer(cfg, fresh_bundle(4), nullptr);
+  const TrainCounters c = trainer.train(scripted_envs());
+  pull.join();
+  EXPECT_TRUE(trainer.interrupted());
+  EXPECT_GT(c.updates, 0);
+  EXPECT_EQ(c.updates % 3, 0) << c.updates;
+  const std::vector<int64_t> per_worker = load_training_checkpoint(dir + "/policy.pt").worker_updates;
+  EXPECT_EQ(per_worker, std::vector<int64_t>(3, c.updates / 3));
+  std::system(("rm -rf " + dir).c_str());
 }
 
 TEST(A3C, AnUnusableRunDirectoryStopsTheRunBeforeItTrains) {
@@ -139,9 +215,7 @@ TEST(A3C, ResumedRunEqualsAnUninterruptedOne) {
   EXPECT_EQ(c.updates, 10);
   PolicyBundle a = load_policy_checkpoint(a_dir + "/policy.pt");
   PolicyBundle b = load_policy_checkpoint(b_dir + "/policy.pt");
-  auto pa = a.net->parameters(), pb = b.net->parameters();
-  ASSERT_EQ(pa.size(), pb.size());
-  for (size_t i = 0; i < pa.size(); ++i) EXPECT_TRUE(torch::equal(pa[i], pb[i])) << "parameter " << i;
+  expect_same_weights(a, b);
   EXPECT_EQ(a.counters.env_steps, b.counters.env_steps);
   std::system(("rm -rf " + a_dir + " " + b_dir).c_str());
 }

@@ -3,7 +3,9 @@
 // only the instruction, through the gated attention, tells the actions apart.
 #pragma once
 
+#include <chrono>
 #include <random>
+#include <thread>
 #include <vector>
 
 #include "trainer/policy/env_batch.h"
@@ -24,6 +26,7 @@ class ScriptedEnvBatch : public EnvBatch {
     return results_;
   }
   const std::vector<StepResult>& step(const std::vector<int>& actions) override {
+    if (delay_.count() > 0) std::this_thread::sleep_for(delay_);
     for (size_t e = 0; e < n_; ++e) {
       const bool ok = actions[e] == correct_[e];
       new_episode(e, results_[e]);
@@ -35,6 +38,8 @@ class ScriptedEnvBatch : public EnvBatch {
     return results_;
   }
   long steps() const { return steps_; }
+  // A slower env (each step sleeps), to make workers' rollouts take different times.
+  void set_step_delay(std::chrono::microseconds delay) { delay_ = delay; }
 
  private:
   void new_episode(size_t e, StepResult& r) {
@@ -52,6 +57,7 @@ class ScriptedEnvBatch : public EnvBatch {
   std::vector<StepResult> results_;
   std::vector<int> correct_;
   long steps_ = 0;
+  std::chrono::microseconds delay_{0};
 };
 
 }  // namespace langground::trainer::testing

@@ -80,13 +80,23 @@ TEST(A3CConfigTest, RecordsEverySettingAndNamesABadOne) {
   EXPECT_EQ(j.at("lr_schedule"), "linear");
   EXPECT_EQ(j.at("envs_per_worker"), c.envs_per_worker);
   EXPECT_DOUBLE_EQ(j.at("tau").get<double>(), c.tau);
-  EXPECT_EQ(j.size(), 17u);
+  EXPECT_EQ(j.at("update_order"), "arrival");
+  EXPECT_EQ(j.size(), 18u);
   c.threads_per_worker = -2;
   try {
     c.validate();
     FAIL() << "a negative thread count was accepted";
   } catch (const std::invalid_argument& e) {
     EXPECT_NE(std::string(e.what()).find("threads_per_worker = -2"), std::string::npos) << e.what();
+  }
+  c.threads_per_worker = 0;
+  c.update_order = "fifo";
+  try {
+    c.validate();
+    FAIL() << "an unknown update order was accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("update_order = fifo: expected arrival or rounds"), std::string::npos)
+        << e.what();
   }
 }
 

@@ -7,6 +7,7 @@ add_library(langground_policy_core STATIC
   scripted_agent.cpp
   report.cpp
   train_log.cpp
+  update_rounds.cpp
 )
 target_include_directories(langground_policy_core PUBLIC ${PROJECT_SOURCE_DIR}
   ${PROJECT_SOURCE_DIR}/client_sdk/include)

@@ -22,6 +22,7 @@
 #include "trainer/policy/gae.h"
 #include "trainer/policy/observation.h"
 #include "trainer/policy/train_log.h"
+#include "trainer/policy/update_rounds.h"
 
 namespace langground::trainer {
 
@@ -65,6 +66,7 @@ struct A3CTrainer::Impl {
   std::atomic<int64_t> steps_claimed{0};
   std::atomic<bool> stop{false};
   bool interrupted = false;
+  std::unique_ptr<UpdateRounds> rounds;  // update_order == "rounds" only
   std::vector<int64_t> worker_updates;
   std::deque<EpisodeRecord> recent;  // last kRecent finished episodes
   static constexpr size_t kRecent = 200;
@@ -175,6 +177,21 @@ struct A3CTrainer::Impl {
                                        << "\n";
   }
 
+  // Rounds from this run's first update to the budget. Workers whose counts differ (a checkpoint
+  // of an asynchronous or interrupted run) all restart at the next segment, so that they reach
+  // every segment boundary in the same round from here on.
+  void start_rounds() {
+    const int64_t rollout_steps = static_cast<int64_t>(cfg.rollout) * cfg.envs_per_worker;
+    const int64_t left = std::max<int64_t>(0, cfg.total_steps - env_steps.load());
+    const int64_t first = bundle.counters.updates;
+    rounds = std::make_unique<UpdateRounds>(cfg.workers, first, first + (left + rollout_steps - 1) / rollout_steps);
+    const auto [lo, hi] = std::minmax_element(worker_updates.begin(), worker_updates.end());
+    if (*lo != *hi) {
+      const int64_t next_segment = (*hi + cfg.segment_updates - 1) / cfg.segment_updates * cfg.segment_updates;
+      std::fill(worker_updates.begin(), worker_updates.end(), next_segment);
+    }
+  }
+
   void run_worker(int w, EnvBatch& envs);
 };
 
@@ -205,6 +222,9 @@ void A3CTrainer::Impl::run_worker(int w, EnvBatch& envs) {
   InstructionTable table(&bundle.vocab);
   const int64_t E = static_cast<int64_t>(envs.size());
   const int T = cfg.rollout;
+  if (rounds && E != cfg.envs_per_worker)  // the rounds' budget counts envs_per_worker per update
+    throw std::invalid_argument("A3C: worker " + std::to_string(w) + " has " + std::to_string(E) +
+                                " envs where envs_per_worker = " + std::to_string(cfg.envs_per_worker));
 
   std::vector<float> rewards(T * E), values(T * E), returns(T * E), advantages(T * E);
   std::vector<uint8_t> dones(T * E);
@@ -216,11 +236,19 @@ void A3CTrainer::Impl::run_worker(int w, EnvBatch& envs) {
   at::Generator gen = at::detail::createCPUGenerator(0);
   int64_t segment = -1;
 
-  while (!stop.load()) {
+  for (int64_t round = 0;; ++round) {
+    if (rounds) {
+      std::unique_lock<std::mutex> lock(mu);
+      if (!rounds->begin(lock, w, round, stop)) break;
+    } else if (stop.load()) {
+      break;
+    }
     const int64_t my_updates = worker_updates[w];
     if (my_updates / cfg.segment_updates != segment) {  // a new segment: reseed everything
       segment = my_updates / cfg.segment_updates;
-      if (my_updates > 0 && my_updates % cfg.segment_updates == 0) {
+      // In rounds every worker reaches the boundary in the same round, before its first update
+      // is applied: worker 0's checkpoint holds exactly the weights all of them start from.
+      if (my_updates > 0 && my_updates % cfg.segment_updates == 0 && (!rounds || w == 0)) {
         std::lock_guard<std::mutex> lock(mu);
         checkpoint_locked();
       }
@@ -232,9 +260,13 @@ void A3CTrainer::Impl::run_worker(int w, EnvBatch& envs) {
       // resumed segment sees the same rows in the same order.
       table = InstructionTable(&bundle.vocab);
     }
-    if (steps_claimed.fetch_add(T * E) >= cfg.total_steps) break;
+    if (!rounds && steps_claimed.fetch_add(T * E) >= cfg.total_steps) break;
 
     copy_parameters(*local, *bundle.net);  // unlocked reads of the shared weights are safe
+    if (rounds) {
+      std::unique_lock<std::mutex> lock(mu);
+      rounds->weights_copied(lock);
+    }
     local->zero_grad();
     auto id_of = [&](const std::vector<StepResult>& batch) {
       auto ids = torch::empty({E}, torch::kInt64);
@@ -307,24 +339,29 @@ void A3CTrainer::Impl::run_worker(int w, EnvBatch& envs) {
     state = {state.h.detach(), state.c.detach()};  // truncated backpropagation through time
     const double mean_entropy = rollout.entropy.detach().mean().item<double>();
     {
-      std::lock_guard<std::mutex> lock(mu);
+      std::unique_lock<std::mutex> lock(mu);
+      if (rounds && !rounds->wait_turn(lock, w, round)) break;
       entropy_sum += mean_entropy;
       ++entropy_updates;
       apply_gradients_locked(local_params, shared_params);
+      // Counted with the update, so the next one (in rounds: the next worker's) sees its steps.
+      ++worker_updates[w];
+      ++bundle.counters.updates;
+      env_steps += T * E;
+      for (const EpisodeRecord& r : finished) {
+        ++bundle.counters.episodes;
+        bundle.counters.successes += r.success;
+        recent.push_back(r);
+        if (recent.size() > kRecent) recent.pop_front();
+      }
     }
+    // In rounds the replays are applied within this worker's turn, which ends after them.
     const at::Tensor old_logp = rollout.logp_taken.detach();
-    for (int pass = 1; pass < cfg.rollout_epochs && !stop.load(); ++pass)
+    for (int pass = 1; pass < cfg.rollout_epochs && (rounds || !stop.load()); ++pass)
       replay(*local, local_params, shared_params, table, inputs, rollout_start, old_logp, A, R);
-
-    std::lock_guard<std::mutex> lock(mu);
-    ++worker_updates[w];
-    ++bundle.counters.updates;
-    env_steps += T * E;
-    for (const EpisodeRecord& r : finished) {
-      ++bundle.counters.episodes;
-      bundle.counters.successes += r.success;
-      recent.push_back(r);
-      if (recent.size() > kRecent) recent.pop_front();
+    if (rounds) {
+      std::unique_lock<std::mutex> lock(mu);
+      rounds->applied(lock);
     }
   }
 }
@@ -343,6 +380,8 @@ TrainCounters A3CTrainer::train(const EnvBatchFactory& make_envs) {
   }
   m.env_steps = m.bundle.counters.env_steps;
   m.steps_claimed = m.env_steps.load();
+  m.rounds.reset();
+  if (cfg.update_order == "rounds") m.start_rounds();
   m.wall_before = m.bundle.counters.wall_seconds;
   m.started = std::chrono::steady_clock::now();
 
@@ -356,9 +395,10 @@ TrainCounters A3CTrainer::train(const EnvBatchFactory& make_envs) {
       try {
         m.run_worker(w, *batches[w]);
       } catch (...) {
-        std::lock_guard<std::mutex> lock(m.mu);
+        std::unique_lock<std::mutex> lock(m.mu);
         if (!m.failure) m.failure = std::current_exception();
         m.stop = true;
+        if (m.rounds) m.rounds->fail(lock);
       }
     });
   // Progress: a line to stdout and a row to the CSV every log_every_s, until the workers finish.

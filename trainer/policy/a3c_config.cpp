@@ -22,6 +22,8 @@ void A3CConfig::validate() const {
   if (rollout_epochs < 1 || rollout_epochs > 32) bad("rollout_epochs", rollout_epochs, "must be in [1, 32]");
   if (!(ratio_clip > 0 && ratio_clip < 1)) bad("ratio_clip", ratio_clip, "must be in (0, 1)");
   if (!(lr > 0 && lr < 1)) bad("lr", lr, "must be in (0, 1)");
+  if (update_order != "arrival" && update_order != "rounds")
+    throw std::invalid_argument("A3C config: update_order = " + update_order + ": expected arrival or rounds");
   if (optimizer != "adam" && optimizer != "sgd")
     throw std::invalid_argument("A3C config: optimizer = " + optimizer + ": expected adam or sgd");
   if (total_steps < 1) bad("total_steps", static_cast<double>(total_steps), "must be >= 1");
@@ -42,6 +44,7 @@ std::string A3CConfig::to_json() const {
                         {"grad_clip", grad_clip},
                         {"rollout_epochs", rollout_epochs},
                         {"ratio_clip", ratio_clip},
+                        {"update_order", update_order},
                         {"optimizer", optimizer},
                         {"lr", lr},
                         {"lr_schedule", lr_schedule},

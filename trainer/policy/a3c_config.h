@@ -24,6 +24,10 @@ struct A3CConfig {
   // is a step's cost: K = 4 ran 266 env steps/s where A3C ran 297, README).
   int rollout_epochs = 1;
   double ratio_clip = 0.2;  // PPO's epsilon for the replays
+  // arrival: each worker applies its update when its rollout is done (A3C's asynchrony; the
+  // result depends on thread timing). rounds: the workers update in a fixed order, round by
+  // round, so a run repeats exactly for its seed on the same machine (UpdateRounds).
+  std::string update_order = "arrival";
   std::string optimizer = "adam";  // adam (shared) | sgd (the seed's)
   double lr = 1e-3;
   // constant, or linear: annealed from lr to 0 at total_steps (Mnih et al.'s A3C); a lower rate

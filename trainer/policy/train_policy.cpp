@@ -76,6 +76,7 @@ bool train_policy(Client& client, const TrainPolicyOptions& o) {
   cfg.tau = o.tau;
   cfg.rollout_epochs = o.rollout_epochs;
   cfg.ratio_clip = o.ratio_clip;
+  cfg.update_order = o.update_order;
   cfg.lr = o.lr;
   cfg.lr_schedule = o.lr_schedule;
   cfg.entropy_coef = o.entropy;
