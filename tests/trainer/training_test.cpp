@@ -332,6 +332,9 @@ TEST(Cli, ExitStatuses) {
   EXPECT_EQ(run_cli("train-draw --data /nonexistent/d --out /tmp/x.pt"), 1);
   // A frame size is the conv probe's; a latent probe is refused before it connects anywhere.
   EXPECT_EQ(run_cli("probe --encoder-ckpt /nonexistent/draw.pt --width 64"), 2);
+  // The main job checks what its A3C stage reads before it makes its folder or collects a frame.
+  EXPECT_EQ(run_cli("run --difficulty hrad --out /nonexistent/run"), 2);
+  EXPECT_EQ(run_cli("run --update-order fifo --out /nonexistent/run"), 2);
 }
 
 }  // namespace

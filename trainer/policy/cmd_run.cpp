@@ -75,6 +75,7 @@ int cmd_run(int argc, char** argv) {
       .flag("difficulty", "easy|medium", "layout the policy learns", "easy")
       .flag("seed", "S", "seed of every stage", "1")
       .flag("policy-steps", "N", "override the preset's A3C env steps", "0")
+      .flag("update-order", "arrival|rounds", "A3C's update order (train-policy --help)", "arrival")
       .flag("beta", "B", "override the preset's beta", "0");
   add_connection_flags(args);
   if (!args.parse(argc, argv)) return 0;
@@ -83,6 +84,12 @@ int cmd_run(int argc, char** argv) {
   const uint64_t seed = args.unsigned_integer("seed");
   const std::string difficulty = args.str("difficulty");
   const int64_t policy_steps = args.integer("policy-steps") > 0 ? args.integer("policy-steps") : preset.policy_steps;
+  // Settings the later stages read are checked here, not after the frames and beta-DRAW.
+  if (difficulty != "easy" && difficulty != "medium")
+    throw UsageError("--difficulty " + difficulty + ": expected easy or medium");
+  const std::string update_order = args.str("update-order");
+  if (update_order != "arrival" && update_order != "rounds")
+    throw UsageError("--update-order " + update_order + ": expected arrival or rounds");
   ensure_output_dir(out, "run");
   init_torch_runtime(0);  // all cores and flushed denormals before beta-DRAW's first step
   const auto t0 = std::chrono::steady_clock::now();
@@ -141,6 +148,7 @@ int cmd_run(int argc, char** argv) {
   tp.total_steps = policy_steps;
   tp.envs_per_worker = preset.envs_per_worker;
   tp.seed = seed;
+  tp.update_order = update_order;
   train_policy(*client, tp);
   // 4. Evaluation and the table.
   std::printf("[4/4] evaluating (%d episodes each)\n", preset.eval_episodes);
