@@ -61,6 +61,7 @@ bool train_policy(Client& client, const TrainPolicyOptions& o) {
     height = static_cast<int>(encoder->config().height);
     bundle.encoder_checkpoint = o.encoder_checkpoint;
   }
+  torch::manual_seed(o.seed);  // LibTorch's initialisers draw from its default generator: --seed sets them
   bundle.net = make_policy(pc);
   int64_t init_steps = 0;
   if (!o.init_policy.empty()) {
