@@ -24,9 +24,9 @@ int cmd_train_policy(int argc, char** argv) {
       .flag("tau", "T", "GAE lambda (the baseline: 1.0)", "1.0")
       .flag("rollout-epochs", "K", "passes over each rollout: 1 = A3C; K > 1 replays it with PPO's clipped ratio", "1")
       .flag("ratio-clip", "E", "PPO clip of the replays' probability ratio to [1 - E, 1 + E]", "0.2")
-      .flag("update-order", "arrival|rounds",
-            "arrival: asynchronous A3C; rounds: workers update in a fixed order, so a seed repeats exactly",
-            "arrival")
+      .flag("update-order", "rounds|arrival",
+            "rounds: workers update in a fixed order, so a seed repeats exactly; arrival: asynchronous A3C",
+            "rounds")
       .flag("optimizer", "adam|sgd", "shared Adam or the seed's SGD", "adam")
       .flag("lr", "LR", "learning rate", "0.001")
       .flag("lr-schedule", "constant|linear", "linear: annealed to 0 at --steps (A3C's schedule)", "constant")

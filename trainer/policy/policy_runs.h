@@ -26,7 +26,7 @@ struct TrainPolicyOptions {
   int64_t total_steps = 200000;
   double tau = 1.0, lr = 1e-3, entropy = 0.01, living_reward = 0.0;
   std::string optimizer = "adam";
-  std::string update_order = "arrival";  // arrival | rounds (A3CConfig::update_order)
+  std::string update_order = "rounds";  // rounds | arrival (A3CConfig::update_order)
   std::string lr_schedule = "constant";  // constant | linear (A3CConfig::lr_schedule)
   uint64_t seed = 1;
   double log_every_s = 5;
