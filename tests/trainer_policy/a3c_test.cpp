@@ -148,13 +148,13 @@ TEST(A3C, ResumedRoundsRunEqualsAnUninterruptedOne) {
   std::system(("rm -rf " + a_dir + " " + b_dir).c_str());
 }
 
-TEST(A3C, AnInterruptedRoundsRunStopsAtARoundBoundary) {
-  // A round that has begun completes, so every worker has made the same number of updates.
-  const std::string dir = temp_dir();
+// Trains `cfg` (a budget it cannot finish) from fresh weights until an interrupt 300 ms in.
+struct InterruptedRun {
+  TrainCounters counters;
+  bool interrupted;
+};
+InterruptedRun train_until_interrupted(A3CConfig cfg) {
   std::atomic<bool> interrupt{false};
-  A3CConfig cfg = small_config(100000, dir);
-  cfg.workers = 3;
-  cfg.update_order = "rounds";
   cfg.interrupt = &interrupt;
   std::thread pull([&] {
     std::this_thread::sleep_for(std::chrono::milliseconds(300));
@@ -163,7 +163,18 @@ TEST(A3C, AnInterruptedRoundsRunStopsAtARoundBoundary) {
   A3CTrainer trainer(cfg, fresh_bundle(4), nullptr);
   const TrainCounters c = trainer.train(scripted_envs());
   pull.join();
-  EXPECT_TRUE(trainer.interrupted());
+  return {c, trainer.interrupted()};
+}
+
+TEST(A3C, AnInterruptedRoundsRunStopsAtARoundBoundary) {
+  // A round that has begun completes, so every worker has made the same number of updates.
+  const std::string dir = temp_dir();
+  A3CConfig cfg = small_config(100000, dir);
+  cfg.workers = 3;
+  cfg.update_order = "rounds";
+  const InterruptedRun run = train_until_interrupted(cfg);
+  const TrainCounters& c = run.counters;
+  EXPECT_TRUE(run.interrupted);
   EXPECT_GT(c.updates, 0);
   EXPECT_EQ(c.updates % 3, 0) << c.updates;
   const std::vector<int64_t> per_worker = load_training_checkpoint(dir + "/policy.pt").worker_updates;
@@ -373,17 +384,10 @@ TEST(A3C, WarmStartCopiesWeightsWithFreshCounters) {
 // updates that were applied, and rerunning finishes the run.
 TEST(A3C, InterruptStopsEarlyWithACheckpointThatResumes) {
   const std::string dir = temp_dir();
-  std::atomic<bool> interrupt{false};
-  A3CConfig cfg = small_config(100000, dir);
-  cfg.interrupt = &interrupt;
-  std::thread pull([&] {
-    std::this_thread::sleep_for(std::chrono::milliseconds(300));
-    interrupt = true;
-  });
-  A3CTrainer first(cfg, fresh_bundle(4), nullptr);
-  const TrainCounters c = first.train(scripted_envs());
-  pull.join();
-  EXPECT_TRUE(first.interrupted());
+  const A3CConfig cfg = small_config(100000, dir);
+  const InterruptedRun run = train_until_interrupted(cfg);
+  const TrainCounters& c = run.counters;
+  EXPECT_TRUE(run.interrupted);
   EXPECT_GT(c.updates, 0);
   EXPECT_LT(c.env_steps, cfg.total_steps);
   EXPECT_EQ(c.env_steps, c.updates * cfg.rollout * cfg.envs_per_worker);
