@@ -84,12 +84,24 @@ int cmd_run(int argc, char** argv) {
   const uint64_t seed = args.unsigned_integer("seed");
   const std::string difficulty = args.str("difficulty");
   const int64_t policy_steps = args.integer("policy-steps") > 0 ? args.integer("policy-steps") : preset.policy_steps;
-  // Settings the later stages read are checked here, not after the frames and beta-DRAW.
+  // The policy stage's settings are checked here, by A3C's own rules, not after the frames and
+  // beta-DRAW.
   if (difficulty != "easy" && difficulty != "medium")
     throw UsageError("--difficulty " + difficulty + ": expected easy or medium");
-  const std::string update_order = args.str("update-order");
-  if (update_order != "arrival" && update_order != "rounds")
-    throw UsageError("--update-order " + update_order + ": expected arrival or rounds");
+  TrainPolicyOptions tp;
+  tp.encoder = "draw";
+  tp.encoder_checkpoint = out + "/draw.pt";
+  tp.difficulty = difficulty;
+  tp.out_dir = out + "/policy-draw-" + difficulty;
+  tp.total_steps = policy_steps;
+  tp.envs_per_worker = preset.envs_per_worker;
+  tp.seed = seed;
+  tp.update_order = args.str("update-order");
+  try {
+    a3c_config(tp).validate();
+  } catch (const std::invalid_argument& e) {
+    throw UsageError(e.what());
+  }
   ensure_output_dir(out, "run");
   init_torch_runtime(0);  // all cores and flushed denormals before beta-DRAW's first step
   const auto t0 = std::chrono::steady_clock::now();
@@ -119,7 +131,7 @@ int cmd_run(int argc, char** argv) {
   // 2. beta-DRAW.
   TrainDrawOptions td;
   td.data_dir = data;
-  td.out_path = out + "/draw.pt";
+  td.out_path = tp.encoder_checkpoint;
   td.beta = args.number("beta") > 0 ? args.number("beta") : preset.beta;
   td.epochs = preset.draw_epochs;
   td.model.enc_hidden = td.model.dec_hidden = preset.draw_hidden;
@@ -140,15 +152,6 @@ int cmd_run(int argc, char** argv) {
   // 3. The policy.
   std::printf("[3/4] training the A3C policy on the beta-DRAW latent (%s, %lld env steps)\n", difficulty.c_str(),
               static_cast<long long>(policy_steps));
-  TrainPolicyOptions tp;
-  tp.encoder = "draw";
-  tp.encoder_checkpoint = td.out_path;
-  tp.difficulty = difficulty;
-  tp.out_dir = out + "/policy-draw-" + difficulty;
-  tp.total_steps = policy_steps;
-  tp.envs_per_worker = preset.envs_per_worker;
-  tp.seed = seed;
-  tp.update_order = update_order;
   train_policy(*client, tp);
   // 4. Evaluation and the table.
   std::printf("[4/4] evaluating (%d episodes each)\n", preset.eval_episodes);

@@ -6,6 +6,7 @@
 #include <string>
 
 #include "trainer/connection.h"
+#include "trainer/policy/a3c_config.h"
 #include "trainer/policy/evaluate.h"
 
 namespace langground::trainer {
@@ -34,6 +35,9 @@ struct TrainPolicyOptions {
 };
 // Returns false when options.interrupt stopped the run early (its checkpoint is written).
 bool train_policy(Client& client, const TrainPolicyOptions& options);
+// The A3C settings train_policy runs with (not yet validated), so a caller can check them before
+// the run's earlier stages: a3c_config(options).validate().
+A3CConfig a3c_config(const TrainPolicyOptions& options);
 
 struct EvalOptions {
   std::string policy;     // DIR/policy.pt; empty with agent == "oracle"

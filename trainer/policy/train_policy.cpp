@@ -38,6 +38,28 @@ std::string derived_label(const std::string& encoder, const std::string& ckpt) {
 
 }  // namespace
 
+A3CConfig a3c_config(const TrainPolicyOptions& o) {
+  A3CConfig cfg;
+  cfg.workers = o.workers;
+  cfg.envs_per_worker = o.envs_per_worker;
+  cfg.rollout = o.rollout;
+  cfg.threads_per_worker = o.threads_per_worker;
+  cfg.tau = o.tau;
+  cfg.rollout_epochs = o.rollout_epochs;
+  cfg.ratio_clip = o.ratio_clip;
+  cfg.update_order = o.update_order;
+  cfg.lr = o.lr;
+  cfg.lr_schedule = o.lr_schedule;
+  cfg.entropy_coef = o.entropy;
+  cfg.optimizer = o.optimizer;
+  cfg.total_steps = o.total_steps;
+  cfg.seed = o.seed;
+  cfg.out_dir = o.out_dir;
+  cfg.log_every_s = o.log_every_s;
+  cfg.interrupt = o.interrupt;
+  return cfg;
+}
+
 bool train_policy(Client& client, const TrainPolicyOptions& o) {
   init_torch_runtime(0);
   if (o.out_dir.empty()) throw std::invalid_argument("train-policy needs an output directory (--out)");
@@ -69,24 +91,7 @@ bool train_policy(Client& client, const TrainPolicyOptions& o) {
     std::printf("train-policy: weights from %s (trained %lld env steps); fresh optimizer and counters\n",
                 o.init_policy.c_str(), static_cast<long long>(init_steps));
   }
-  A3CConfig cfg;
-  cfg.workers = o.workers;
-  cfg.envs_per_worker = o.envs_per_worker;
-  cfg.rollout = o.rollout;
-  cfg.threads_per_worker = o.threads_per_worker;
-  cfg.tau = o.tau;
-  cfg.rollout_epochs = o.rollout_epochs;
-  cfg.ratio_clip = o.ratio_clip;
-  cfg.update_order = o.update_order;
-  cfg.lr = o.lr;
-  cfg.lr_schedule = o.lr_schedule;
-  cfg.entropy_coef = o.entropy;
-  cfg.optimizer = o.optimizer;
-  cfg.total_steps = o.total_steps;
-  cfg.seed = o.seed;
-  cfg.out_dir = o.out_dir;
-  cfg.log_every_s = o.log_every_s;
-  cfg.interrupt = o.interrupt;
+  A3CConfig cfg = a3c_config(o);
   A3CTrainer trainer(cfg, bundle, encoder);
   auto factory = [&](int w) -> std::unique_ptr<EnvBatch> {
     const uint64_t seed = o.seed * 1000003ull + static_cast<uint64_t>(w) * o.envs_per_worker;
