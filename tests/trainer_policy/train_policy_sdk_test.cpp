@@ -39,12 +39,14 @@ TEST(TrainPolicySdk, TrainsResumesAndEvaluatesThroughTheSdk) {
   o.threads_per_worker = 1;
   o.total_steps = 160;  // two rollouts of 20 steps on 2 envs per worker
   o.seed = 3;
+  o.living_reward = -0.01;
   o.log_every_s = 0.2;
   ASSERT_TRUE(train_policy(*client, o));
   nlohmann::json run = read_json(o.out_dir + "/run.json");
   EXPECT_EQ(run.at("label"), "A3C-GA");
   EXPECT_EQ(run.at("env_steps"), 160);
   EXPECT_EQ(run.at("difficulty"), "easy");
+  EXPECT_DOUBLE_EQ(run.at("living_reward").get<double>(), -0.01);  // an env setting, so not in config.json
   const nlohmann::json config = read_json(o.out_dir + "/config.json");
   EXPECT_EQ(config.at("a3c").at("envs_per_worker"), 2);
   EXPECT_EQ(config.at("a3c").at("seed"), 3);

@@ -31,7 +31,7 @@ int cmd_train_policy(int argc, char** argv) {
       .flag("lr", "LR", "learning rate", "0.001")
       .flag("lr-schedule", "constant|linear", "linear: annealed to 0 at --steps (A3C's schedule)", "constant")
       .flag("entropy", "C", "entropy bonus", "0.01")
-      .flag("living-reward", "R", "reward per step that reaches nothing", "0")
+      .flag("living-reward", "R", "training reward per step that reaches nothing (the benchmark's suggested value)", "-0.005")
       .flag("seed", "S", "seed of envs, sampling and initialisation", "1")
       .flag("label", "TEXT", "name in the results table (default: from the encoder)", "")
       .flag("scenario", "NAME", "server scenario", "benchmark")

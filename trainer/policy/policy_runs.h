@@ -25,7 +25,11 @@ struct TrainPolicyOptions {
   int rollout_epochs = 1;   // A3CConfig::rollout_epochs: 1 is A3C, K > 1 adds PPO-clipped replays
   double ratio_clip = 0.2;  // A3CConfig::ratio_clip
   int64_t total_steps = 200000;
-  double tau = 1.0, lr = 1e-3, entropy = 0.01, living_reward = 0.0;
+  double tau = 1.0, lr = 1e-3, entropy = 0.01;
+  // Reward of a training step that reaches nothing (evaluation keeps the scenario's 0). The
+  // benchmark's suggested -0.005 makes waiting cost something: on the main job's latent, 400 k
+  // steps, two A3C seeds: greedy MT 0.33 / 0.38 -> 0.40 / 0.43, out-of-time failures 150 / 142 -> 50 / 10.
+  double living_reward = -0.005;
   std::string optimizer = "adam";
   std::string update_order = "rounds";  // rounds | arrival (A3CConfig::update_order)
   std::string lr_schedule = "constant";  // constant | linear (A3CConfig::lr_schedule)
