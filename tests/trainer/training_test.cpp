@@ -335,6 +335,7 @@ TEST(Cli, ExitStatuses) {
   // The main job checks what its A3C stage reads before it makes its folder or collects a frame.
   EXPECT_EQ(run_cli("run --difficulty hrad --out /nonexistent/run"), 2);
   EXPECT_EQ(run_cli("run --update-order fifo --out /nonexistent/run"), 2);
+  EXPECT_EQ(run_cli("run --living-reward nan --out /nonexistent/run"), 2);
 }
 
 }  // namespace

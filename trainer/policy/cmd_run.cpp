@@ -2,6 +2,7 @@
 // train beta-DRAW, train the A3C policy on its latent, evaluate MT and ZSL, print Table 1.
 
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <fstream>
 
@@ -76,6 +77,7 @@ int cmd_run(int argc, char** argv) {
       .flag("seed", "S", "seed of every stage", "1")
       .flag("policy-steps", "N", "override the preset's A3C env steps", "0")
       .flag("update-order", "rounds|arrival", "A3C's update order (train-policy --help)", "rounds")
+      .flag("living-reward", "R", "A3C's training reward per step that reaches nothing", "-0.005")
       .flag("beta", "B", "override the preset's beta", "0");
   add_connection_flags(args);
   if (!args.parse(argc, argv)) return 0;
@@ -97,6 +99,9 @@ int cmd_run(int argc, char** argv) {
   tp.envs_per_worker = preset.envs_per_worker;
   tp.seed = seed;
   tp.update_order = args.str("update-order");
+  tp.living_reward = args.number("living-reward");
+  if (!std::isfinite(tp.living_reward))
+    throw UsageError("--living-reward " + args.str("living-reward") + ": must be a finite number");
   try {
     a3c_config(tp).validate();
   } catch (const std::invalid_argument& e) {
