@@ -36,6 +36,19 @@ std::string derived_label(const std::string& encoder, const std::string& ckpt) {
   return m.str();
 }
 
+// A resume may change a setting (a lower --lr to finish is the usual case), but the living reward
+// changes the task, and its default moved from 0 to -0.005: say so when a run goes on with another.
+void note_living_reward_change(const std::string& run_json, double living_reward) {
+  std::ifstream in(run_json);
+  if (!in.good()) return;
+  const nlohmann::json prev = nlohmann::json::parse(in, nullptr, /*allow_exceptions=*/false);
+  if (prev.is_discarded()) return;
+  const double before = prev.value("living_reward", 0.0);  // absent: a run from before it was recorded, trained at 0
+  if (before != living_reward)
+    std::printf("train-policy: note: %s was trained with living reward %g so far; it goes on with %g "
+                "(--living-reward)\n", run_json.c_str(), before, living_reward);
+}
+
 }  // namespace
 
 A3CConfig a3c_config(const TrainPolicyOptions& o) {
@@ -92,6 +105,7 @@ bool train_policy(Client& client, const TrainPolicyOptions& o) {
                 o.init_policy.c_str(), static_cast<long long>(init_steps));
   }
   A3CConfig cfg = a3c_config(o);
+  note_living_reward_change(o.out_dir + "/run.json", o.living_reward);
   A3CTrainer trainer(cfg, bundle, encoder);
   auto factory = [&](int w) -> std::unique_ptr<EnvBatch> {
     const uint64_t seed = o.seed * 1000003ull + static_cast<uint64_t>(w) * o.envs_per_worker;
