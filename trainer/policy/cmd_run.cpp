@@ -49,7 +49,7 @@ struct Preset {
 const Preset kPresets[] = {
     {"quick", 1000, 10, 256, 32, 1, 400000, 16, 500,
      "15-17 minutes on an AVX2-only CPU (10 beta-DRAW epochs at 240-290 frames/s, 400k A3C steps at "
-     "990-1,160 steps/s), 11-12 with AVX-512 (366-392 frames/s, 1,350-1,700 steps/s)"},
+     "990-1,160 steps/s), 11-13 with AVX-512 (313-392 frames/s, 1,265-1,700 steps/s)"},
     {"paper", 1000, 1000, 512, 64, 20, 10000000, 16, 1000,
      "about 16 h: 1000 beta-DRAW epochs on the ~14k frames of 1000 Medium episodes (~47 s each at "
      "the ~307 frames/s the training loop reaches) and 10M A3C steps (~2.6 h at ~1,060 steps/s)"},

@@ -27,8 +27,9 @@ struct TrainPolicyOptions {
   int64_t total_steps = 200000;
   double tau = 1.0, lr = 1e-3, entropy = 0.01;
   // Reward of a training step that reaches nothing (evaluation keeps the scenario's 0). The
-  // benchmark's suggested -0.005 makes waiting cost something: on the main job's latent, 400 k
-  // steps, two A3C seeds: greedy MT 0.33 / 0.38 -> 0.40 / 0.43, out-of-time failures 150 / 142 -> 50 / 10.
+  // benchmark's suggested -0.005 makes waiting cost something: on the main job's latents, 400 k
+  // steps, four pairs, greedy MT 0.41 -> 0.46 and ZSL 0.35 -> 0.40 on average, MT episodes out of
+  // time 57-150 -> 2-50 of 500 (README).
   double living_reward = -0.005;
   std::string optimizer = "adam";
   std::string update_order = "rounds";  // rounds | arrival (A3CConfig::update_order)
