@@ -80,6 +80,29 @@ TEST(A3C, TrainingStepsImproveATinyPolicyOnAScriptedTask) {
   EXPECT_GT(after, 0.9) << "before " << before;
 }
 
+// SGD holds no state, so nothing else would notice if its steps went nowhere or were scaled:
+// one update moves each weight by -lr x its clipped gradient, so twice the rate moves it twice as far.
+TEST(A3C, SgdUpdateMovesTheWeightsInProportionToTheRate) {
+  std::vector<at::Tensor> moved;
+  for (const double lr : {1e-2, 2e-2}) {
+    PolicyBundle b = fresh_bundle(1);
+    std::vector<at::Tensor> start;
+    for (const auto& p : b.net->parameters()) start.push_back(p.detach().clone().flatten());
+    A3CConfig cfg = small_config(1, "");
+    cfg.optimizer = "sgd";
+    cfg.lr = lr;
+    A3CTrainer trainer(cfg, b, nullptr);
+    EXPECT_EQ(trainer.train(scripted_envs()).updates, 1);
+    std::vector<at::Tensor> delta;
+    const auto after = trainer.bundle().net->parameters();
+    for (size_t i = 0; i < after.size(); ++i) delta.push_back(after[i].detach().flatten() - start[i]);
+    moved.push_back(torch::cat(delta));
+  }
+  EXPECT_GT(moved[0].abs().max().item<double>(), 1e-4);
+  EXPECT_TRUE(torch::allclose(moved[1], 2 * moved[0], 1e-3, 1e-6))
+      << "largest gap " << (moved[1] - 2 * moved[0]).abs().max().item<double>();
+}
+
 TEST(A3C, ConcurrentWorkersStopAtTheBudgetRoundedUpToARollout) {
   // Each worker claims its rollout's env steps before it starts one, so workers running side by
   // side end at the budget, not a rollout or more past it per worker still running. In rounds

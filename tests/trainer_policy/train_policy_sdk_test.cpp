@@ -50,6 +50,7 @@ TEST(TrainPolicySdk, TrainsResumesAndEvaluatesThroughTheSdk) {
   const nlohmann::json config = read_json(o.out_dir + "/config.json");
   EXPECT_EQ(config.at("a3c").at("envs_per_worker"), 2);
   EXPECT_EQ(config.at("a3c").at("seed"), 3);
+  EXPECT_DOUBLE_EQ(config.at("a3c").at("lr").get<double>(), 1e-4);  // no --lr: the conv baseline's Adam rate
   EXPECT_EQ(config.at("policy").at("encoder"), "conv");
   EXPECT_EQ(load_policy_checkpoint(o.out_dir + "/policy.pt").counters.env_steps, 160);
 

@@ -164,8 +164,8 @@ struct A3CTrainer::Impl {
       for (auto& group : opt->param_groups()) group.options().set_lr(cfg.lr);
     if (static_cast<int>(prev.worker_updates.size()) == cfg.workers) worker_updates = prev.worker_updates;
     if (!cfg.quiet)
-      std::printf("resuming from %s at %lld env steps\n", path("policy.pt").c_str(),
-                  static_cast<long long>(bundle.counters.env_steps));
+      std::printf("resuming from %s at %lld env steps, lr %g (%s)\n", path("policy.pt").c_str(),
+                  static_cast<long long>(bundle.counters.env_steps), cfg.lr, cfg.lr_schedule.c_str());
   }
 
   // DIR/config.json: this run's settings (a resumed run records the settings it goes on with).

@@ -28,7 +28,7 @@ int cmd_train_policy(int argc, char** argv) {
             "rounds: workers update in a fixed order, so a seed repeats exactly; arrival: asynchronous A3C",
             "rounds")
       .flag("optimizer", "adam|sgd", "shared Adam or the seed's SGD", "adam")
-      .flag("lr", "LR", "learning rate", "0.001")
+      .flag("lr", "LR", "learning rate (auto: 1e-3; 1e-4 for --encoder conv with Adam)", "auto")
       .flag("lr-schedule", "constant|linear", "linear: annealed to 0 at --steps (A3C's schedule)", "constant")
       .flag("entropy", "C", "entropy bonus", "0.01")
       .flag("living-reward", "R", "training reward per step that reaches nothing (the benchmark's suggested value)", "-0.005")
@@ -56,7 +56,7 @@ int cmd_train_policy(int argc, char** argv) {
   o.ratio_clip = args.number("ratio-clip");
   o.update_order = args.str("update-order");
   o.optimizer = args.str("optimizer");
-  o.lr = args.number("lr");
+  if (args.str("lr") != "auto") o.lr = args.number("lr");
   o.lr_schedule = args.str("lr-schedule");
   o.entropy = args.number("entropy");
   o.living_reward = args.number("living-reward");

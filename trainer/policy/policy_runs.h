@@ -3,6 +3,7 @@
 
 #include <atomic>
 #include <cstdint>
+#include <optional>
 #include <string>
 
 #include "trainer/connection.h"
@@ -25,7 +26,8 @@ struct TrainPolicyOptions {
   int rollout_epochs = 1;   // A3CConfig::rollout_epochs: 1 is A3C, K > 1 adds PPO-clipped replays
   double ratio_clip = 0.2;  // A3CConfig::ratio_clip
   int64_t total_steps = 200000;
-  double tau = 1.0, lr = 1e-3, entropy = 0.01;
+  double tau = 1.0, entropy = 0.01;
+  std::optional<double> lr;  // unset: default_learning_rate(encoder, optimizer)
   // Reward of a training step that reaches nothing (evaluation keeps the scenario's 0). The
   // benchmark's suggested -0.005 makes waiting cost something: on the main job's latents, 400 k
   // steps, four pairs, greedy MT 0.41 -> 0.46 and ZSL 0.35 -> 0.40 on average, MT episodes out of
@@ -38,6 +40,10 @@ struct TrainPolicyOptions {
   double log_every_s = 5;
   const std::atomic<bool>* interrupt = nullptr;  // see A3CConfig::interrupt
 };
+// The learning rate a run gets without --lr: 1e-3 (the seed's), but 1e-4 for the conv baseline
+// with Adam. End to end from pixels Adam at 1e-3 left A3C-GA at chance through 2.4 M steps; at
+// 1e-4 it learns (Easy MT 0.54 at 564 k steps, README).
+double default_learning_rate(const std::string& encoder, const std::string& optimizer);
 // Returns false when options.interrupt stopped the run early (its checkpoint is written).
 bool train_policy(Client& client, const TrainPolicyOptions& options);
 // The A3C settings train_policy runs with (not yet validated), so a caller can check them before

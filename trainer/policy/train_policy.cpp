@@ -51,6 +51,10 @@ void note_living_reward_change(const std::string& run_json, double living_reward
 
 }  // namespace
 
+double default_learning_rate(const std::string& encoder, const std::string& optimizer) {
+  return encoder == "conv" && optimizer == "adam" ? 1e-4 : 1e-3;
+}
+
 A3CConfig a3c_config(const TrainPolicyOptions& o) {
   A3CConfig cfg;
   cfg.workers = o.workers;
@@ -61,7 +65,7 @@ A3CConfig a3c_config(const TrainPolicyOptions& o) {
   cfg.rollout_epochs = o.rollout_epochs;
   cfg.ratio_clip = o.ratio_clip;
   cfg.update_order = o.update_order;
-  cfg.lr = o.lr;
+  cfg.lr = o.lr.value_or(default_learning_rate(o.encoder, o.optimizer));
   cfg.lr_schedule = o.lr_schedule;
   cfg.entropy_coef = o.entropy;
   cfg.optimizer = o.optimizer;
