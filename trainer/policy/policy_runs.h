@@ -42,7 +42,7 @@ struct TrainPolicyOptions {
 };
 // The learning rate a run gets without --lr: 1e-3 (the seed's), but 1e-4 for the conv baseline
 // with Adam. End to end from pixels Adam at 1e-3 left A3C-GA at chance through 2.4 M steps; at
-// 1e-4 it learns (Easy MT 0.54 at 564 k steps, README).
+// 1e-4 it learns (Easy MT 0.92 / ZSL 0.89 at 2.1 M steps, README).
 double default_learning_rate(const std::string& encoder, const std::string& optimizer);
 // Returns false when options.interrupt stopped the run early (its checkpoint is written).
 bool train_policy(Client& client, const TrainPolicyOptions& options);
