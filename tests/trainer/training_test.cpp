@@ -338,6 +338,7 @@ TEST(Cli, ExitStatuses) {
   EXPECT_EQ(run_cli("run --living-reward nan --out /nonexistent/run"), 2);
   // --lr is a number or "auto" (the encoder's default), read before anything connects.
   EXPECT_EQ(run_cli("train-policy --out /nonexistent/run --lr fast"), 2);
+  EXPECT_EQ(run_cli("train-policy --out /nonexistent/run --envs-per-worker many"), 2);
 }
 
 }  // namespace

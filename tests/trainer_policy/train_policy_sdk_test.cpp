@@ -26,6 +26,25 @@ nlohmann::json read_json(const std::string& path) {
   return nlohmann::json::parse(s.str());
 }
 
+// What a run gets for the settings left unset (the CLI's "auto"), and that a set one wins.
+TEST(TrainPolicyOptions, UnsetRateAndEnvsFollowTheEncoder) {
+  TrainPolicyOptions o;
+  o.encoder = "draw";
+  EXPECT_DOUBLE_EQ(a3c_config(o).lr, 1e-3);
+  EXPECT_EQ(a3c_config(o).envs_per_worker, 16);
+  o.encoder = "vae";
+  EXPECT_EQ(a3c_config(o).envs_per_worker, 16);
+  o.encoder = "conv";
+  EXPECT_DOUBLE_EQ(a3c_config(o).lr, 1e-4);
+  EXPECT_EQ(a3c_config(o).envs_per_worker, 8);
+  o.optimizer = "sgd";
+  EXPECT_DOUBLE_EQ(a3c_config(o).lr, 1e-3);  // the seed's SGD rate
+  o.lr = 3e-4;
+  o.envs_per_worker = 4;
+  EXPECT_DOUBLE_EQ(a3c_config(o).lr, 3e-4);
+  EXPECT_EQ(a3c_config(o).envs_per_worker, 4);
+}
+
 TEST(TrainPolicySdk, TrainsResumesAndEvaluatesThroughTheSdk) {
   testing::TempDir tmp;
   std::unique_ptr<Client> client = testing::connect_embedded_for_test();

@@ -14,11 +14,11 @@ int cmd_train_policy(int argc, char** argv) {
   args.required("out", "DIR", "run directory: policy.pt, train_log.csv, config.json, run.json")
       .flag("encoder", "draw|vae|conv", "frame representation", "draw")
       .flag("encoder-ckpt", "CKPT", "train-draw checkpoint for draw / vae", "")
-      .flag("conv-precision", "fp32|bf16", "conv layers' arithmetic (bf16: ~1.7x faster with AVX512-BF16)", "fp32")
+      .flag("conv-precision", "fp32|bf16", "conv layers' arithmetic (bf16: ~1.6x faster with AVX512-BF16)", "fp32")
       .flag("difficulty", "easy|medium|hard", "layout", "easy")
       .flag("steps", "N", "env steps in total (all workers)", "200000")
-      .flag("workers", "N", "asynchronous workers (threads)", "2")
-      .flag("envs-per-worker", "N", "envs each worker steps as one batch", "8")
+      .flag("workers", "N", "A3C workers (threads), each with its own envs and model copy", "2")
+      .flag("envs-per-worker", "N", "envs each worker steps as one batch (auto: 16; 8 for --encoder conv)", "auto")
       .flag("rollout", "N", "n-step rollout length", "20")
       .flag("threads-per-worker", "N", "LibTorch threads per worker (0: cores / workers)", "0")
       .flag("tau", "T", "GAE lambda (the baseline: 1.0)", "1.0")
@@ -48,7 +48,7 @@ int cmd_train_policy(int argc, char** argv) {
   o.difficulty = args.str("difficulty");
   o.total_steps = args.integer("steps");
   o.workers = static_cast<int>(args.integer("workers"));
-  o.envs_per_worker = static_cast<int>(args.integer("envs-per-worker"));
+  if (args.str("envs-per-worker") != "auto") o.envs_per_worker = static_cast<int>(args.integer("envs-per-worker"));
   o.rollout = static_cast<int>(args.integer("rollout"));
   o.threads_per_worker = static_cast<int>(args.integer("threads-per-worker"));
   o.tau = args.number("tau");

@@ -22,7 +22,8 @@ struct TrainPolicyOptions {
   std::string scenario = "benchmark";
   std::string scenario_file;  // vocabulary source; empty: the built-in benchmark
   std::string init_policy;    // warm start from this policy.pt (warm_start_policy); empty: fresh weights
-  int workers = 2, envs_per_worker = 8, rollout = 20, threads_per_worker = 0;
+  int workers = 2, rollout = 20, threads_per_worker = 0;
+  std::optional<int> envs_per_worker;  // unset: default_envs_per_worker(encoder)
   int rollout_epochs = 1;   // A3CConfig::rollout_epochs: 1 is A3C, K > 1 adds PPO-clipped replays
   double ratio_clip = 0.2;  // A3CConfig::ratio_clip
   int64_t total_steps = 200000;
@@ -44,6 +45,10 @@ struct TrainPolicyOptions {
 // with Adam. End to end from pixels Adam at 1e-3 left A3C-GA at chance through 2.4 M steps; at
 // 1e-4 it learns (Easy MT 0.92 / ZSL 0.89 at 2.1 M steps, README).
 double default_learning_rate(const std::string& encoder, const std::string& optimizer);
+// The envs each worker steps without --envs-per-worker: 16 for a latent policy, 8 for the conv
+// baseline. The frozen encoder's batch runs 1.6x the env steps/s at 16 with the same learning per
+// env step; the conv rollout's activations stop fitting in cache past 8 (125 steps/s at 32).
+int default_envs_per_worker(const std::string& encoder);
 // Returns false when options.interrupt stopped the run early (its checkpoint is written).
 bool train_policy(Client& client, const TrainPolicyOptions& options);
 // The A3C settings train_policy runs with (not yet validated), so a caller can check them before

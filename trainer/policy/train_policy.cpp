@@ -55,10 +55,12 @@ double default_learning_rate(const std::string& encoder, const std::string& opti
   return encoder == "conv" && optimizer == "adam" ? 1e-4 : 1e-3;
 }
 
+int default_envs_per_worker(const std::string& encoder) { return encoder == "conv" ? 8 : 16; }
+
 A3CConfig a3c_config(const TrainPolicyOptions& o) {
   A3CConfig cfg;
   cfg.workers = o.workers;
-  cfg.envs_per_worker = o.envs_per_worker;
+  cfg.envs_per_worker = o.envs_per_worker.value_or(default_envs_per_worker(o.encoder));
   cfg.rollout = o.rollout;
   cfg.threads_per_worker = o.threads_per_worker;
   cfg.tau = o.tau;
@@ -112,13 +114,13 @@ bool train_policy(Client& client, const TrainPolicyOptions& o) {
   note_living_reward_change(o.out_dir + "/run.json", o.living_reward);
   A3CTrainer trainer(cfg, bundle, encoder);
   auto factory = [&](int w) -> std::unique_ptr<EnvBatch> {
-    const uint64_t seed = o.seed * 1000003ull + static_cast<uint64_t>(w) * o.envs_per_worker;
-    return std::make_unique<SdkEnvBatch>(client, o.envs_per_worker,
+    const uint64_t seed = o.seed * 1000003ull + static_cast<uint64_t>(w) * cfg.envs_per_worker;
+    return std::make_unique<SdkEnvBatch>(client, cfg.envs_per_worker,
                                          env_options(o.scenario, o.difficulty, "train", width, height, seed, o.living_reward));
   };
   const std::string label = o.label.empty() ? derived_label(o.encoder, o.encoder_checkpoint) : o.label;
   std::printf("train-policy: %s on %s, %d workers x %d envs, %lld env steps, frames %dx%d\n", label.c_str(),
-              o.difficulty.c_str(), o.workers, o.envs_per_worker, static_cast<long long>(o.total_steps), width, height);
+              o.difficulty.c_str(), o.workers, cfg.envs_per_worker, static_cast<long long>(o.total_steps), width, height);
   TrainCounters c = trainer.train(factory);
   // The run's description, read back by eval and report.
   nlohmann::json run = {{"label", label}, {"encoder", o.encoder}, {"encoder_checkpoint", o.encoder_checkpoint},
