@@ -43,7 +43,7 @@ struct TrainPolicyOptions {
 };
 // The learning rate a run gets without --lr: 1e-3 (the seed's), but 1e-4 for the conv baseline
 // with Adam. End to end from pixels Adam at 1e-3 left A3C-GA at chance through 2.4 M steps; at
-// 1e-4 it learns (Easy MT 0.92 / ZSL 0.89 at 2.1 M steps, README).
+// 1e-4 it learns (Easy MT 0.98 / ZSL 0.93 at 3.95 M steps, README).
 double default_learning_rate(const std::string& encoder, const std::string& optimizer);
 // The envs each worker steps without --envs-per-worker: 16 for a latent policy, 8 for the conv
 // baseline. The frozen encoder's batch runs 1.6x the env steps/s at 16 with the same learning per
