@@ -1,3 +1,10 @@
+# report's Table 1 and Figure 5 (torch-free: quick to build).
+if(TARGET langground_policy_core)
+  add_executable(report_tests report_test.cpp)
+  target_link_libraries(report_tests PRIVATE langground_policy_core GTest::gtest_main)
+  gtest_discover_tests(report_tests DISCOVERY_TIMEOUT 60)
+endif()
+
 if(TARGET langground_policy)
   add_executable(policy_tests
     gae_test.cpp

@@ -8,6 +8,7 @@
 #include <opencv2/imgproc.hpp>
 #include <sstream>
 #include <stdexcept>
+#include <utility>
 
 #include "trainer/policy/train_log.h"
 
@@ -118,6 +119,31 @@ void draw_legend(cv::Mat& img, int top, const std::vector<Curve>& curves) {
   }
 }
 
+// A string field of a run's run.json; a missing one names the file.
+std::string run_field(const std::string& dir, const char* key) {
+  const std::string path = dir + "/run.json";
+  const json run = read_json(path);
+  if (!run.contains(key) || !run.at(key).is_string())
+    throw std::runtime_error("'" + path + "' has no \"" + key + "\" string");
+  return run.at(key).get<std::string>();
+}
+
+// One eval-*.json file as a table cell. A missing or mistyped field names the file.
+Cell read_cell(const std::string& path) {
+  const json e = read_json(path);
+  try {
+    Cell cell;
+    cell.present = true;
+    cell.accuracy = e.at("accuracy").get<double>();
+    cell.low = e.at("ci95").at(0).get<double>();
+    cell.high = e.at("ci95").at(1).get<double>();
+    cell.episodes = e.at("episodes").get<int>();
+    return cell;
+  } catch (const json::exception& ex) {
+    throw std::runtime_error("'" + path + "' is not an eval result (accuracy, ci95, episodes): " + ex.what());
+  }
+}
+
 }  // namespace
 
 bool paper_cell(const std::string& label, const std::string& column, double* value) {
@@ -135,21 +161,22 @@ bool paper_cell(const std::string& label, const std::string& column, double* val
 
 std::vector<TableRow> collect_table(const std::vector<std::string>& run_dirs) {
   std::map<std::string, TableRow> rows;
+  std::map<std::pair<std::string, std::string>, std::string> source;  // (label, column) -> run dir
   for (const std::string& dir : run_dirs) {
-    const json run = read_json(dir + "/run.json");
-    const std::string label = run.at("label").get<std::string>();
+    const std::string label = run_field(dir, "label");
     TableRow& row = rows[label];
     row.label = label;
     for (const char* column : kColumns) {
       const std::string path = dir + "/eval-" + column + ".json";
       if (!file_exists(path)) continue;
-      const json e = read_json(path);
-      Cell& cell = row.cells[column];
-      cell.present = true;
-      cell.accuracy = e.at("accuracy").get<double>();
-      cell.low = e.at("ci95").at(0).get<double>();
-      cell.high = e.at("ci95").at(1).get<double>();
-      cell.episodes = e.at("episodes").get<int>();
+      // Two runs filling one cell would leave only the later one's number in the table.
+      auto [it, fresh] = source.emplace(std::make_pair(label, std::string(column)), dir);
+      if (!fresh)
+        throw std::runtime_error("runs '" + it->second + "' and '" + dir + "' both have a " + column +
+                                 " result under the label '" + label +
+                                 "': one cell per label, so give one of them another \"label\" in its run.json "
+                                 "or leave it out of --runs");
+      row.cells[column] = read_cell(path);
     }
   }
   std::vector<TableRow> out;
@@ -196,7 +223,7 @@ std::string table_csv(const std::vector<TableRow>& rows) {
         m << it->second.accuracy << "," << it->second.low << "," << it->second.high << "," << it->second.episodes;
       else
         m << ",,,";
-      m << "," << (has_paper ? std::to_string(p) : "") << "\n";
+      m << "," << (has_paper ? fmt(p) : "") << "\n";
     }
   return m.str();
 }
@@ -204,8 +231,7 @@ std::string table_csv(const std::vector<TableRow>& rows) {
 std::vector<std::string> plot_learning_curves(const std::vector<std::string>& run_dirs, const std::string& out_dir) {
   std::map<std::string, std::vector<Curve>> by_difficulty;
   for (const std::string& dir : run_dirs) {
-    const json run = read_json(dir + "/run.json");
-    by_difficulty[run.at("difficulty").get<std::string>()].push_back(read_curve(dir, run.at("label").get<std::string>()));
+    by_difficulty[run_field(dir, "difficulty")].push_back(read_curve(dir, run_field(dir, "label")));
   }
   std::vector<std::string> written;
   for (const auto& [difficulty, curves] : by_difficulty) {
