@@ -59,12 +59,15 @@ TEST(Report, EasyAndMediumRunsOfOneLabelShareARowInThePapersOrder) {
   add_eval(medium, "medium-mt", 0.7, 0.66, 0.74);
   const std::string b20 = make_run(tmp.path, "b20", "beta-DRAW, beta = 20", "easy");
   add_eval(b20, "easy-mt", 0.33, 0.29, 0.37);
+  const std::string b1 = make_run(tmp.path, "b1", "beta-DRAW, beta = 1, 128x72", "easy");
+  add_eval(b1, "easy-mt", 0.8, 0.76, 0.83);
 
-  const auto rows = collect_table({mine, b20, medium, easy});
-  ASSERT_EQ(rows.size(), 3u);
-  EXPECT_EQ(rows[0].label, "A3C-GA");  // the paper's rows first, in its order; then the rest
-  EXPECT_EQ(rows[1].label, "beta-DRAW, beta = 20");
-  EXPECT_EQ(rows[2].label, "my encoder");
+  const auto rows = collect_table({mine, b20, medium, b1, easy});
+  ASSERT_EQ(rows.size(), 4u);
+  EXPECT_EQ(rows[0].label, "A3C-GA");  // the paper's rows and their variants first, in its order
+  EXPECT_EQ(rows[1].label, "beta-DRAW, beta = 1, 128x72");
+  EXPECT_EQ(rows[2].label, "beta-DRAW, beta = 20");
+  EXPECT_EQ(rows[3].label, "my encoder");  // then the rest
   EXPECT_DOUBLE_EQ(rows[0].cells.at("easy-mt").accuracy, 0.98);
   EXPECT_DOUBLE_EQ(rows[0].cells.at("medium-mt").low, 0.66);
   EXPECT_EQ(rows[0].cells.at("medium-mt").episodes, 500);
@@ -76,6 +79,9 @@ TEST(Report, EasyAndMediumRunsOfOneLabelShareARowInThePapersOrder) {
             std::string::npos)
       << md;
   EXPECT_NE(md.find("| my encoder | 0.50 [0.45, 0.55] | - | - | - |"), std::string::npos) << md;
+  EXPECT_NE(md.find("| beta-DRAW, beta = 1, 128x72 | 0.80 [0.76, 0.83] (paper 0.76) | - (paper 0.43) |"),
+            std::string::npos)
+      << md;
 
   const std::string csv = table_csv(rows);
   EXPECT_EQ(csv.rfind("model,column,accuracy,ci_low,ci_high,episodes,paper\n", 0), 0u) << csv;
@@ -90,8 +96,17 @@ TEST(Report, PaperCellsAreTheSeedPapersTableOne) {
   EXPECT_DOUBLE_EQ(v, 0.82);
   ASSERT_TRUE(paper_cell("beta-DRAW, beta = 1", "medium-zsl", &v));
   EXPECT_DOUBLE_EQ(v, 0.13);
-  EXPECT_FALSE(paper_cell("A3C-GA, seed 2", "easy-mt", &v));
   EXPECT_FALSE(paper_cell("A3C-GA", "hard-mt", &v));
+  // A variant of a paper row is compared with that row.
+  ASSERT_TRUE(paper_cell("A3C-GA, bf16, seed 2", "medium-mt", &v));
+  EXPECT_DOUBLE_EQ(v, 0.89);
+  ASSERT_TRUE(paper_cell("beta-DRAW, beta = 1 (25 epochs)", "easy-mt", &v));
+  EXPECT_DOUBLE_EQ(v, 0.76);
+  ASSERT_TRUE(paper_cell("beta-DRAW, beta = 100", "easy-zsl", &v));  // not beta = 1's
+  EXPECT_DOUBLE_EQ(v, 0.82);
+  EXPECT_FALSE(paper_cell("A3C-GA2", "easy-mt", &v));
+  EXPECT_FALSE(paper_cell("beta-DRAW, beta = 10", "easy-mt", &v));
+  EXPECT_FALSE(paper_cell("VAE, beta = 1", "easy-mt", &v));
 }
 
 TEST(Report, TwoRunsFillingOneCellAreRefusedByName) {

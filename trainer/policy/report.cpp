@@ -45,10 +45,22 @@ json read_json(const std::string& path) {
 
 bool file_exists(const std::string& path) { return std::ifstream(path).good(); }
 
+// The paper's row a label names: the row's own label, or it followed by a variant after ", " or
+// " (" ("A3C-GA, bf16, seed 2", "beta-DRAW, beta = 1 (25 epochs)"; not "beta-DRAW, beta = 100"
+// for beta = 1). -1 when none.
+int paper_row(const std::string& label) {
+  for (size_t i = 0; i < std::size(kPaper); ++i) {
+    const std::string row = kPaper[i].label;
+    if (label.compare(0, row.size(), row) != 0) continue;
+    const std::string rest = label.substr(row.size());
+    if (rest.empty() || rest.rfind(", ", 0) == 0 || rest.rfind(" (", 0) == 0) return static_cast<int>(i);
+  }
+  return -1;
+}
+
 int paper_rank(const std::string& label) {
-  for (size_t i = 0; i < std::size(kPaper); ++i)
-    if (label == kPaper[i].label) return static_cast<int>(i);
-  return 100;
+  const int row = paper_row(label);
+  return row < 0 ? 100 : row;
 }
 
 std::string fmt(double v) {
@@ -147,15 +159,15 @@ Cell read_cell(const std::string& path) {
 }  // namespace
 
 bool paper_cell(const std::string& label, const std::string& column, double* value) {
-  for (const PaperRow& p : kPaper) {
-    if (label != p.label) continue;
-    const double v[] = {p.easy_mt, p.easy_zsl, p.medium_mt, p.medium_zsl};
-    for (size_t i = 0; i < 4; ++i)
-      if (column == kColumns[i]) {
-        *value = v[i];
-        return true;
-      }
-  }
+  const int row = paper_row(label);
+  if (row < 0) return false;
+  const PaperRow& p = kPaper[row];
+  const double v[] = {p.easy_mt, p.easy_zsl, p.medium_mt, p.medium_zsl};
+  for (size_t i = 0; i < std::size(kColumns); ++i)
+    if (column == kColumns[i]) {
+      *value = v[i];
+      return true;
+    }
   return false;
 }
 

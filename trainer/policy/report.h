@@ -20,9 +20,12 @@ struct TableRow {
 };
 
 // Rows merged by label across runs (a label's Easy and Medium runs share one row), in the order
-// of the paper's table for known labels, then the rest by name.
+// of the paper's table for its rows and their variants (see paper_cell), then the rest by name.
+// Two runs that fill one cell of a label are refused, naming both.
 std::vector<TableRow> collect_table(const std::vector<std::string>& run_dirs);
-// The seed paper's Table 1 numbers for a label, if it has them (e.g. "A3C-GA", "beta-DRAW, beta = 20").
+// The seed paper's Table 1 number for a label's cell, if it has one: the label is a paper row's
+// ("A3C-GA", "beta-DRAW, beta = 20") or one of its variants ("A3C-GA, seed 2", "beta-DRAW, beta = 1
+// (25 epochs)"), whose rows follow the paper's in the table.
 bool paper_cell(const std::string& label, const std::string& column, double* value);
 
 std::string table_markdown(const std::vector<TableRow>& rows);
