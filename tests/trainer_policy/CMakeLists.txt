@@ -1,18 +1,22 @@
-# report's Table 1 and Figure 5 (torch-free: quick to build).
+# The torch-free pieces (quick to build): GAE, the vocabulary, the training log and A3C settings,
+# report's Table 1 and Figure 5, the run record a resume checks.
 if(TARGET langground_policy_core)
-  add_executable(report_tests report_test.cpp)
-  target_link_libraries(report_tests PRIVATE langground_policy_core GTest::gtest_main)
-  gtest_discover_tests(report_tests DISCOVERY_TIMEOUT 60)
+  add_executable(policy_core_tests
+    gae_test.cpp
+    vocabulary_test.cpp
+    train_log_test.cpp
+    report_test.cpp
+    run_record_test.cpp
+  )
+  target_link_libraries(policy_core_tests PRIVATE langground_policy_core nlohmann_json::nlohmann_json GTest::gtest_main)
+  gtest_discover_tests(policy_core_tests DISCOVERY_TIMEOUT 60)
 endif()
 
 if(TARGET langground_policy)
   add_executable(policy_tests
-    gae_test.cpp
     actor_critic_loss_test.cpp
-    vocabulary_test.cpp
     policy_net_test.cpp
     a3c_test.cpp
-    train_log_test.cpp
     evaluate_test.cpp
     slot_probe_test.cpp
   )

@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <sstream>
@@ -60,6 +61,23 @@ TEST(TrainLog, ResumeKeepsTheCheckpointsRowsAndUpgradesAnOldHeader) {
   EXPECT_EQ(rows[1].env_steps, 480);
 }
 
+TEST(TrainLog, AResumeWithoutALogStartsOneWithTheHeader) {
+  testing::TempDir tmp;
+  const std::string path = tmp.path + "/train_log.csv";  // a checkpoint copied into a new directory
+  {
+    TrainLogWriter log(path, 160);
+    log.append({4.0, 320, 10, 300, 0.25, 0.35, 150.0, 1.05});
+  }
+  EXPECT_EQ(slurp(path), std::string(kTrainLogHeader) + "\n4.00,320,10,300,0.2500,0.3500,150.0,1.0500\n");
+  ASSERT_EQ(read_train_log(path).size(), 1u);
+  {
+    TrainLogWriter log(path, 320);  // and a log with rows is appended to, not given a second header
+    log.append({5.0, 480, 15, 400, 0.25, 0.35, 150.0, 1.05});
+  }
+  ASSERT_EQ(read_train_log(path).size(), 2u);
+  EXPECT_EQ(read_train_log(path)[1].env_steps, 480);
+}
+
 TEST(TrainLog, AnUnwritablePathIsNamedAndAMissingLogReadsEmpty) {
   try {
     TrainLogWriter log("/nonexistent-dir/train_log.csv", 0);
@@ -90,6 +108,12 @@ TEST(A3CConfigTest, RecordsEverySettingAndNamesABadOne) {
     EXPECT_NE(std::string(e.what()).find("threads_per_worker = -2"), std::string::npos) << e.what();
   }
   c.threads_per_worker = 0;
+  for (double every : {0.0, -1.0, std::nan("")}) {  // a log row every 50 ms, or none
+    c.log_every_s = every;
+    EXPECT_THROW(c.validate(), std::invalid_argument) << every;
+  }
+  c.log_every_s = 0.2;
+  EXPECT_NO_THROW(c.validate());
   c.update_order = "fifo";
   try {
     c.validate();

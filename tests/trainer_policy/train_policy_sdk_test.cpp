@@ -60,9 +60,11 @@ TEST(TrainPolicySdk, TrainsResumesAndEvaluatesThroughTheSdk) {
   o.seed = 3;
   o.living_reward = -0.01;
   o.log_every_s = 0.2;
+  o.label = "A3C-GA, test";
   ASSERT_TRUE(train_policy(*client, o));
   nlohmann::json run = read_json(o.out_dir + "/run.json");
-  EXPECT_EQ(run.at("label"), "A3C-GA");
+  EXPECT_EQ(run.at("label"), "A3C-GA, test");
+  EXPECT_EQ(run.at("encoder_fingerprint"), "");  // only a latent policy's encoder has one
   EXPECT_EQ(run.at("env_steps"), 160);
   EXPECT_EQ(run.at("difficulty"), "easy");
   EXPECT_DOUBLE_EQ(run.at("living_reward").get<double>(), -0.01);  // an env setting, so not in config.json
@@ -73,11 +75,27 @@ TEST(TrainPolicySdk, TrainsResumesAndEvaluatesThroughTheSdk) {
   EXPECT_EQ(config.at("policy").at("encoder"), "conv");
   EXPECT_EQ(load_policy_checkpoint(o.out_dir + "/policy.pt").counters.env_steps, 160);
 
-  // The same command with a larger budget resumes: the counters go on, the log is appended to.
+  // The same command with a larger budget resumes: the counters go on, the log is appended to,
+  // the label stays without --label.
   o.total_steps = 320;
+  o.label.clear();
   ASSERT_TRUE(train_policy(*client, o));
   run = read_json(o.out_dir + "/run.json");
   EXPECT_EQ(run.at("env_steps"), 320);
+  EXPECT_EQ(run.at("label"), "A3C-GA, test");
+
+  // A resume on another task is refused before it trains, and the run is left as it was.
+  o.difficulty = "medium";
+  o.total_steps = 480;
+  try {
+    train_policy(*client, o);
+    ADD_FAILURE() << "a resume on Medium of an Easy run was accepted";
+  } catch (const std::invalid_argument& err) {
+    EXPECT_NE(std::string(err.what()).find("--difficulty 'medium' (the run has 'easy')"), std::string::npos)
+        << err.what();
+  }
+  o.difficulty = "easy";
+  EXPECT_EQ(read_json(o.out_dir + "/run.json").at("env_steps"), 320);
   const PolicyBundle trained = load_policy_checkpoint(o.out_dir + "/policy.pt");
   EXPECT_EQ(trained.counters.env_steps, 320);
   EXPECT_EQ(trained.counters.updates, 8);  // 320 steps in rollouts of 20 steps on 2 envs

@@ -30,6 +30,8 @@ void A3CConfig::validate() const {
   if (lr_schedule != "constant" && lr_schedule != "linear")
     throw std::invalid_argument("A3C config: lr_schedule = " + lr_schedule + ": expected constant or linear");
   if (segment_updates < 1) bad("segment_updates", static_cast<double>(segment_updates), "must be >= 1");
+  // 0 would write a progress line and a log row every 50 ms, NaN none at all.
+  if (!(log_every_s >= 0.05)) bad("log_every_s", log_every_s, "must be >= 0.05 seconds");
 }
 
 std::string A3CConfig::to_json() const {

@@ -30,7 +30,9 @@ TrainLogWriter::TrainLogWriter(const std::string& path, int64_t checkpoint_steps
   if (!fresh) prepare_train_log_for_resume(path, checkpoint_steps);
   file_ = std::fopen(path.c_str(), fresh ? "w" : "a");
   if (!file_) throw std::runtime_error("cannot open the training log '" + path + "': " + std::strerror(errno));
-  if (fresh) {
+  // A resumed run whose log is missing or empty (a checkpoint copied into a new directory)
+  // starts it with the header too, or the reader would take its first row for one.
+  if (std::fseek(file_, 0, SEEK_END) == 0 && std::ftell(file_) == 0) {
     std::fprintf(file_, "%s\n", kTrainLogHeader);
     std::fflush(file_);
   }

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <sstream>
@@ -13,6 +14,7 @@
 #include "trainer/output_dir.h"
 #include "trainer/policy/a3c.h"
 #include "trainer/policy/policy_runs.h"
+#include "trainer/policy/run_record.h"
 #include "trainer/policy/scripted_agent.h"
 #include "trainer/policy/sdk_env_batch.h"
 #include "trainer/torch_runtime.h"
@@ -34,19 +36,6 @@ std::string derived_label(const std::string& encoder, const std::string& ckpt) {
   m << (encoder == "vae" ? "VAE" : "beta-DRAW") << ", beta = " << p.beta;
   if (p.kl_capacity > 0) m << ", KL capacity " << p.kl_capacity << " nats";
   return m.str();
-}
-
-// A resume may change a setting (a lower --lr to finish is the usual case), but the living reward
-// changes the task, and its default moved from 0 to -0.005: say so when a run goes on with another.
-void note_living_reward_change(const std::string& run_json, double living_reward) {
-  std::ifstream in(run_json);
-  if (!in.good()) return;
-  const nlohmann::json prev = nlohmann::json::parse(in, nullptr, /*allow_exceptions=*/false);
-  if (prev.is_discarded()) return;
-  const double before = prev.value("living_reward", 0.0);  // absent: a run from before it was recorded, trained at 0
-  if (before != living_reward)
-    std::printf("train-policy: note: %s was trained with living reward %g so far; it goes on with %g "
-                "(--living-reward)\n", run_json.c_str(), before, living_reward);
 }
 
 }  // namespace
@@ -111,20 +100,35 @@ bool train_policy(Client& client, const TrainPolicyOptions& o) {
                 o.init_policy.c_str(), static_cast<long long>(init_steps));
   }
   A3CConfig cfg = a3c_config(o);
-  note_living_reward_change(o.out_dir + "/run.json", o.living_reward);
+  const RunRecord record{o.label.empty() ? derived_label(o.encoder, o.encoder_checkpoint) : o.label,
+                         o.encoder,
+                         o.encoder_checkpoint,
+                         pc.uses_latent() ? file_fingerprint(o.encoder_checkpoint) : "",
+                         o.difficulty,
+                         o.scenario,
+                         o.scenario_file,
+                         o.seed,
+                         o.living_reward};
+  std::string label = record.label;
+  // A resume goes on with the task and latent its run.json records, and keeps its label.
+  if (std::filesystem::exists(o.out_dir + "/policy.pt"))
+    if (const std::optional<RunRecord> recorded = read_run_record(o.out_dir + "/run.json")) {
+      for (const std::string& note : check_resume(*recorded, record, o.out_dir))
+        std::printf("train-policy: note: %s\n", note.c_str());
+      if (o.label.empty() && !recorded->label.empty()) label = recorded->label;
+    }
   A3CTrainer trainer(cfg, bundle, encoder);
   auto factory = [&](int w) -> std::unique_ptr<EnvBatch> {
     const uint64_t seed = o.seed * 1000003ull + static_cast<uint64_t>(w) * cfg.envs_per_worker;
     return std::make_unique<SdkEnvBatch>(client, cfg.envs_per_worker,
                                          env_options(o.scenario, o.difficulty, "train", width, height, seed, o.living_reward));
   };
-  const std::string label = o.label.empty() ? derived_label(o.encoder, o.encoder_checkpoint) : o.label;
   std::printf("train-policy: %s on %s, %d workers x %d envs, %lld env steps, frames %dx%d\n", label.c_str(),
               o.difficulty.c_str(), o.workers, cfg.envs_per_worker, static_cast<long long>(o.total_steps), width, height);
   TrainCounters c = trainer.train(factory);
   // The run's description, read back by eval and report.
   nlohmann::json run = {{"label", label}, {"encoder", o.encoder}, {"encoder_checkpoint", o.encoder_checkpoint},
-                        {"difficulty", o.difficulty}, {"scenario", o.scenario}, {"scenario_file", o.scenario_file},
+                        {"encoder_fingerprint", record.encoder_fingerprint}, {"difficulty", o.difficulty}, {"scenario", o.scenario}, {"scenario_file", o.scenario_file},
                         {"living_reward", o.living_reward}, {"seed", o.seed},
                         {"init_policy", o.init_policy}, {"init_policy_env_steps", init_steps},
                         {"env_steps", c.env_steps}, {"episodes", c.episodes}, {"wall_seconds", c.wall_seconds},

@@ -1,0 +1,84 @@
+#include "trainer/policy/run_record.h"
+
+#include <cstdio>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <stdexcept>
+
+namespace langground::trainer {
+
+std::string file_fingerprint(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw std::runtime_error("cannot read '" + path + "' to fingerprint it");
+  uint64_t h = 0xcbf29ce484222325ull;
+  char buf[1 << 16];
+  while (in.read(buf, sizeof buf) || in.gcount() > 0) {
+    for (std::streamsize i = 0; i < in.gcount(); ++i) {
+      h ^= static_cast<unsigned char>(buf[i]);
+      h *= 0x100000001b3ull;
+    }
+    if (in.eof()) break;
+  }
+  char hex[17];
+  std::snprintf(hex, sizeof hex, "%016llx", static_cast<unsigned long long>(h));
+  return hex;
+}
+
+std::optional<RunRecord> read_run_record(const std::string& run_json) {
+  std::ifstream in(run_json);
+  if (!in) return std::nullopt;
+  try {
+    const nlohmann::json j = nlohmann::json::parse(in);
+    RunRecord r;
+    r.label = j.value("label", "");
+    r.encoder = j.value("encoder", "");
+    r.encoder_checkpoint = j.value("encoder_checkpoint", "");
+    r.encoder_fingerprint = j.value("encoder_fingerprint", "");
+    r.difficulty = j.value("difficulty", "");
+    r.scenario = j.value("scenario", "");
+    r.scenario_file = j.value("scenario_file", "");
+    r.seed = j.value("seed", uint64_t{0});
+    r.living_reward = j.value("living_reward", 0.0);
+    return r;
+  } catch (const nlohmann::json::exception& e) {
+    throw std::runtime_error("'" + run_json + "' is not a train-policy run record: " + e.what() +
+                             " (fix or remove it to resume this run)");
+  }
+}
+
+std::vector<std::string> check_resume(const RunRecord& recorded, const RunRecord& now, const std::string& run_dir) {
+  std::vector<std::string> changes;
+  auto compare = [&](const char* flag, const std::string& before, const std::string& after) {
+    if (before != after) changes.push_back(std::string(flag) + " '" + after + "' (the run has '" + before + "')");
+  };
+  compare("--encoder", recorded.encoder, now.encoder);
+  if (!recorded.encoder_fingerprint.empty() && !now.encoder_fingerprint.empty() &&
+      recorded.encoder_fingerprint != now.encoder_fingerprint)
+    changes.push_back("--encoder-ckpt '" + now.encoder_checkpoint + "' holds another model than the run's '" +
+                      recorded.encoder_checkpoint + "' (fingerprint " + now.encoder_fingerprint + ", not " +
+                      recorded.encoder_fingerprint + ")");
+  compare("--difficulty", recorded.difficulty, now.difficulty);
+  compare("--scenario", recorded.scenario, now.scenario);
+  compare("--scenario-file", recorded.scenario_file, now.scenario_file);
+  if (recorded.seed != now.seed)
+    changes.push_back("--seed " + std::to_string(now.seed) + " (the run has " + std::to_string(recorded.seed) + ")");
+  if (!changes.empty()) {
+    std::ostringstream m;
+    m << "cannot resume " << run_dir << " with another task or latent:";
+    for (const std::string& c : changes) m << "\n  " << c;
+    m << "\nrerun with the run's settings, or train from its weights in a new directory: --out NEW --init-policy "
+      << run_dir << "/policy.pt";
+    throw std::invalid_argument(m.str());
+  }
+  std::vector<std::string> notes;
+  if (recorded.living_reward != now.living_reward) {
+    std::ostringstream m;
+    m << run_dir << " was trained with living reward " << recorded.living_reward << " so far; it goes on with "
+      << now.living_reward << " (--living-reward)";
+    notes.push_back(m.str());
+  }
+  return notes;
+}
+
+}  // namespace langground::trainer
