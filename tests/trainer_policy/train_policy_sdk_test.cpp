@@ -115,6 +115,32 @@ TEST(TrainPolicySdk, TrainsResumesAndEvaluatesThroughTheSdk) {
   EXPECT_EQ(r.successes + r.wrong_object + r.timeouts, 8);
   EXPECT_EQ(read_json(e.out).at("episodes"), 8);
 
+  // The run's own cell keeps a longer result: a 4-episode evaluation (for videos, say) leaves it.
+  e.episodes = 4;
+  e.keep_longer_result = true;
+  EXPECT_EQ(evaluate_policy(*client, e).episodes, 4);
+  EXPECT_EQ(read_json(e.out).at("episodes"), 8);
+  e.keep_longer_result = false;  // an explicit --out is written whatever it held
+  evaluate_policy(*client, e);
+  EXPECT_EQ(read_json(e.out).at("episodes"), 4);
+
+  // Bad settings are named before anything runs.
+  auto eval_error = [&](const EvalOptions& bad) -> std::string {
+    try {
+      evaluate_policy(*client, bad);
+    } catch (const std::invalid_argument& err) {
+      return err.what();
+    }
+    return "";
+  };
+  EvalOptions bad = e;
+  bad.envs = 0;
+  EXPECT_NE(eval_error(bad).find("--envs 0"), std::string::npos) << eval_error(bad);
+  bad = e;
+  bad.agent = "oracle";  // its result would land in the policy's run directory
+  EXPECT_NE(eval_error(bad).find("--policy " + e.policy), std::string::npos) << eval_error(bad);
+  EXPECT_EQ(read_json(e.out).at("episodes"), 4);
+
   e.split = "validation";
   try {
     evaluate_policy(*client, e);

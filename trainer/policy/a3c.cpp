@@ -262,7 +262,9 @@ void A3CTrainer::Impl::run_worker(int w, EnvBatch& envs) {
     }
     if (!rounds && steps_claimed.fetch_add(T * E) >= cfg.total_steps) break;
 
-    copy_parameters(*local, *bundle.net);  // unlocked reads of the shared weights are safe
+    // Unlocked: in rounds no update runs while workers copy; asynchronously another worker's step
+    // may land mid-copy, the stale mix of weights A3C tolerates by design (as Hogwild does).
+    copy_parameters(*local, *bundle.net);
     if (rounds) {
       std::unique_lock<std::mutex> lock(mu);
       rounds->weights_copied(lock);

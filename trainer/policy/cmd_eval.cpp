@@ -5,7 +5,6 @@
 #include "trainer/policy/policy_runs.h"
 
 namespace langground::trainer {
-
 int cmd_eval(int argc, char** argv) {
   ArgParser args("eval",
                  "Greedy evaluation: MT (--split train: train instructions on fresh layouts) or ZSL "
@@ -39,11 +38,11 @@ int cmd_eval(int argc, char** argv) {
   const std::string run_dir = slash == std::string::npos ? "." : o.policy.substr(0, slash);
   const std::string tag = o.difficulty + "-" + (o.split == "train" ? "mt" : "zsl");
   o.out = args.has("out") ? args.str("out") : (o.policy.empty() ? "" : run_dir + "/eval-" + tag + ".json");
+  o.keep_longer_result = !args.has("out");
   o.video_dir = args.has("video-dir") ? args.str("video-dir") : run_dir + "/videos-" + tag;
   auto client = connect(connection_options(args));
   EvalResult r = evaluate_policy(*client, o);
   std::printf("%s", describe(r, o.agent + " " + tag, 8).c_str());
-  if (!o.out.empty()) std::printf("written %s\n", o.out.c_str());
   return 0;
 }
 

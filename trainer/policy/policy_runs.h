@@ -29,7 +29,7 @@ struct TrainPolicyOptions {
   int64_t total_steps = 200000;
   double tau = 1.0, entropy = 0.01;
   std::optional<double> lr;  // unset: default_learning_rate(encoder, optimizer)
-  // Reward of a training step that reaches nothing (evaluation keeps the scenario's 0). The
+  // Reward of a training step that reaches nothing (evaluation always uses 0). The
   // benchmark's suggested -0.005 makes waiting cost something: on the main job's latents, 400 k
   // steps, four pairs, greedy MT 0.41 -> 0.46 and ZSL 0.35 -> 0.40 on average, MT episodes out of
   // time 57-150 -> 2-50 of 500 (README).
@@ -63,7 +63,10 @@ struct EvalOptions {
   int episodes = 500, envs = 16;
   uint64_t seed = 1000003;
   int videos = 0;
-  std::string video_dir, out;  // out: JSON; empty: DIR/eval-<difficulty>-<mt|zsl>.json
+  std::string video_dir, out;  // out: the result JSON; empty: none (the CLI's default is DIR/eval-<difficulty>-<mt|zsl>.json)
+  // out is the run's own Table 1 cell: a result over more episodes already there stays (a short
+  // evaluation for videos does not replace it).
+  bool keep_longer_result = false;
   std::string scenario = "benchmark";
 };
 EvalResult evaluate_policy(Client& client, const EvalOptions& options);

@@ -38,6 +38,16 @@ std::string derived_label(const std::string& encoder, const std::string& ckpt) {
   return m.str();
 }
 
+// The episodes of an eval result already at `path`; 0 when there is none or it cannot be read.
+int recorded_episodes(const std::string& path) {
+  if (path.empty()) return 0;
+  std::ifstream in(path);
+  if (!in) return 0;
+  const nlohmann::json j = nlohmann::json::parse(in, nullptr, /*allow_exceptions=*/false);
+  return j.is_object() && j.contains("episodes") && j.at("episodes").is_number_integer() ? j.at("episodes").get<int>()
+                                                                                      : 0;
+}
+
 }  // namespace
 
 double default_learning_rate(const std::string& encoder, const std::string& optimizer) {
@@ -150,7 +160,19 @@ EvalResult evaluate_policy(Client& client, const EvalOptions& o) {
   std::shared_ptr<const Encoder> encoder;
   int width = 300, height = 168;
   ActionChooser choose;
+  auto in_range = [](const char* flag, int v, int lo, int hi) {
+    if (v < lo || v > hi)
+      throw std::invalid_argument(std::string(flag) + " " + std::to_string(v) + ": must be in [" + std::to_string(lo) +
+                                  ", " + std::to_string(hi) + "]");
+  };
+  in_range("--episodes", o.episodes, 1, 1000000);
+  in_range("--envs", o.envs, 1, 1024);
+  in_range("--videos", o.videos, 0, 1000);
   if (o.agent == "oracle") {
+    // Its result would land in that policy's run directory, where report reads the policy's.
+    if (!o.policy.empty())
+      throw std::invalid_argument("--agent oracle walks by ground truth, not by --policy " + o.policy +
+                                  ": leave --policy out");
     choose = oracle_actions;
     width = height = 64;
   } else if (o.agent == "policy") {
@@ -178,7 +200,14 @@ EvalResult evaluate_policy(Client& client, const EvalOptions& o) {
     record = [&](const StepResult& b, int a, const StepResult& after) { (*videos)(b, a, after); };
   }
   EvalResult r = run_episodes(envs, o.episodes, seed, choose, record);
-  if (!o.out.empty()) sim::write_file_atomically(o.out, r.to_json() + "\n");
+  const int recorded = o.keep_longer_result ? recorded_episodes(o.out) : 0;
+  if (recorded > o.episodes) {
+    std::printf("eval: %s holds a %d-episode result, kept; this %d-episode one is not written (--out FILE to "
+                "keep it)\n", o.out.c_str(), recorded, o.episodes);
+  } else if (!o.out.empty()) {
+    sim::write_file_atomically(o.out, r.to_json() + "\n");
+    std::printf("written %s\n", o.out.c_str());
+  }
   return r;
 }
 
