@@ -425,6 +425,37 @@ TEST(A3C, InterruptStopsEarlyWithACheckpointThatResumes) {
   std::system(("rm -rf " + dir).c_str());
 }
 
+// Envs that fail (a server gone, say) after a number of steps.
+class FailingEnvBatch : public testing::ScriptedEnvBatch {
+ public:
+  explicit FailingEnvBatch(long fail_at) : ScriptedEnvBatch(8, kFrame), fail_at_(fail_at) {}
+  const std::vector<StepResult>& step(const std::vector<int>& actions) override {
+    if (steps() >= fail_at_) throw std::runtime_error("env lost");
+    return ScriptedEnvBatch::step(actions);
+  }
+
+ private:
+  long fail_at_;
+};
+
+// A worker's error ends the run with that error, and the updates applied before it are kept.
+TEST(A3C, AWorkerFailureKeepsTheUpdatesAppliedBeforeIt) {
+  const std::string dir = temp_dir();
+  A3CConfig cfg = small_config(1000, dir);  // segments of 5 updates: none reached before the error
+  cfg.segment_updates = 100;
+  A3CTrainer trainer(cfg, fresh_bundle(1), nullptr);
+  try {
+    trainer.train([](int) { return std::make_unique<FailingEnvBatch>(4 * 7); });  // 7 rollouts of 4 steps
+    ADD_FAILURE() << "the run ended without the env's error";
+  } catch (const std::runtime_error& e) {
+    EXPECT_STREQ(e.what(), "env lost");
+  }
+  const PolicyBundle saved = load_policy_checkpoint(dir + "/policy.pt");
+  EXPECT_EQ(saved.counters.updates, 7);
+  EXPECT_EQ(saved.counters.env_steps, 7 * cfg.rollout * cfg.envs_per_worker);
+  std::system(("rm -rf " + dir).c_str());
+}
+
 TEST(A3C, BadCheckpointsAndConfigsGiveClearErrors) {
   try {
     load_policy_checkpoint("/nonexistent/policy.pt");

@@ -424,7 +424,8 @@ TrainCounters A3CTrainer::train(const EnvBatchFactory& make_envs) {
     const double rate = (steps - last_steps) / std::max(1e-9, now - last_wall);
     last_steps = steps;
     last_wall = now;
-    if (log && (moved || !final_row))
+    // No episode has finished in this run yet (its first seconds): a 0 there is no accuracy.
+    if (log && (moved || !final_row) && !m.recent.empty())
       log->append({now, steps, m.bundle.counters.updates, m.bundle.counters.episodes, reward, acc, rate, entropy});
     if (cfg.quiet) return;
     if (final_row) {
@@ -462,7 +463,21 @@ TrainCounters A3CTrainer::train(const EnvBatchFactory& make_envs) {
   for (auto& t : threads) t.join();
   workers_done = true;
   reporter.join();
-  if (m.failure) std::rethrow_exception(m.failure);
+  if (m.failure) {
+    // Each update landed whole with its counters, under the lock: keep what was learned before
+    // the error (up to a segment's updates per worker), as an interrupt does, then report it.
+    log.reset();
+    std::lock_guard<std::mutex> lock(m.mu);
+    try {
+      m.checkpoint_locked();
+      if (!cfg.quiet && !cfg.out_dir.empty())
+        std::printf("a worker failed: checkpoint written at %lld env steps; rerun the command to resume\n",
+                    static_cast<long long>(m.env_steps.load()));
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "a worker failed, and so did writing the checkpoint: %s\n", e.what());
+    }
+    std::rethrow_exception(m.failure);
+  }
   report(true);
   log.reset();
   {
