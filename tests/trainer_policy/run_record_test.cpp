@@ -2,6 +2,8 @@
 // resume refuses (another task or latent) or notes (another living reward).
 #include "trainer/policy/run_record.h"
 
+#include <unistd.h>
+
 #include <fstream>
 #include <stdexcept>
 #include <string>
@@ -9,6 +11,7 @@
 #include <gtest/gtest.h>
 
 #include "tests/trainer/test_dirs.h"
+#include "trainer/policy/run_lock.h"
 
 namespace langground::trainer {
 namespace {
@@ -133,6 +136,29 @@ TEST(RunRecord, AnotherLivingRewardIsNotedNotRefused) {
   ASSERT_EQ(notes.size(), 1u);
   EXPECT_NE(notes[0].find("runs/a was trained with living reward -0.005 so far; it goes on with 0"), std::string::npos)
       << notes[0];
+}
+
+// One training process per run directory: a second is refused by name until the first lets go.
+TEST(RunDirLock, ASecondHolderIsRefusedUntilTheFirstEnds) {
+  testing::TempDir tmp;
+  {
+    RunDirLock first(tmp.path);
+    try {
+      RunDirLock second(tmp.path);
+      ADD_FAILURE() << "a held run directory was locked twice";
+    } catch (const std::runtime_error& e) {
+      const std::string m = e.what();
+      EXPECT_NE(m.find("'" + tmp.path + "' is in use"), std::string::npos) << m;
+      EXPECT_NE(m.find("(pid " + std::to_string(::getpid()) + ")"), std::string::npos) << m;
+    }
+  }
+  EXPECT_NO_THROW(RunDirLock again(tmp.path));
+  try {
+    RunDirLock missing(tmp.path + "/no-such-dir");
+    ADD_FAILURE() << "a missing directory was locked";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find(tmp.path + "/no-such-dir/.lock"), std::string::npos) << e.what();
+  }
 }
 
 }  // namespace

@@ -13,6 +13,7 @@
 #include "tests/trainer/test_dirs.h"
 #include "trainer/policy/policy_checkpoint.h"
 #include "trainer/policy/policy_runs.h"
+#include "trainer/policy/run_lock.h"
 #include "trainer/policy/train_log.h"
 
 namespace langground::trainer {
@@ -96,6 +97,16 @@ TEST(TrainPolicySdk, TrainsResumesAndEvaluatesThroughTheSdk) {
   }
   o.difficulty = "easy";
   EXPECT_EQ(read_json(o.out_dir + "/run.json").at("env_steps"), 320);
+  {
+    const RunDirLock busy(o.out_dir);  // another process training in it
+    try {
+      train_policy(*client, o);
+      ADD_FAILURE() << "a run directory in use was trained in";
+    } catch (const std::runtime_error& err) {
+      EXPECT_NE(std::string(err.what()).find("is in use"), std::string::npos) << err.what();
+    }
+  }
+  EXPECT_EQ(load_policy_checkpoint(o.out_dir + "/policy.pt").counters.env_steps, 320);
   const PolicyBundle trained = load_policy_checkpoint(o.out_dir + "/policy.pt");
   EXPECT_EQ(trained.counters.env_steps, 320);
   EXPECT_EQ(trained.counters.updates, 8);  // 320 steps in rollouts of 20 steps on 2 envs

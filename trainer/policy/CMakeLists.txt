@@ -6,6 +6,7 @@ add_library(langground_policy_core STATIC
   gae.cpp
   scripted_agent.cpp
   report.cpp
+  run_lock.cpp
   run_record.cpp
   train_log.cpp
   update_rounds.cpp

@@ -14,6 +14,7 @@
 #include "trainer/output_dir.h"
 #include "trainer/policy/a3c.h"
 #include "trainer/policy/policy_runs.h"
+#include "trainer/policy/run_lock.h"
 #include "trainer/policy/run_record.h"
 #include "trainer/policy/scripted_agent.h"
 #include "trainer/policy/sdk_env_batch.h"
@@ -120,6 +121,8 @@ bool train_policy(Client& client, const TrainPolicyOptions& o) {
                          o.seed,
                          o.living_reward};
   std::string label = record.label;
+  ensure_output_dir(o.out_dir, "run");
+  const RunDirLock lock(o.out_dir);  // held until the run's last file is written
   // A resume goes on with the task and latent its run.json records, and keeps its label.
   if (std::filesystem::exists(o.out_dir + "/policy.pt"))
     if (const std::optional<RunRecord> recorded = read_run_record(o.out_dir + "/run.json")) {
