@@ -336,6 +336,8 @@ TEST(Cli, ExitStatuses) {
   EXPECT_EQ(run_cli("run --difficulty hrad --out /nonexistent/run"), 2);
   EXPECT_EQ(run_cli("run --update-order fifo --out /nonexistent/run"), 2);
   EXPECT_EQ(run_cli("run --living-reward nan --out /nonexistent/run"), 2);
+  EXPECT_EQ(run_cli("run --policy-steps -5 --out /nonexistent/run"), 2);  // not the preset's, silently
+  EXPECT_EQ(run_cli("run --beta 0 --out /nonexistent/run"), 2);
   // --lr is a number or "auto" (the encoder's default), read before anything connects.
   EXPECT_EQ(run_cli("train-policy --out /nonexistent/run --lr fast"), 2);
   EXPECT_EQ(run_cli("train-policy --out /nonexistent/run --envs-per-worker many"), 2);

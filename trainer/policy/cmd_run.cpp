@@ -75,17 +75,24 @@ int cmd_run(int argc, char** argv) {
       .flag("out", "DIR", "where everything goes", "runs/quick")
       .flag("difficulty", "easy|medium", "layout the policy learns", "easy")
       .flag("seed", "S", "seed of every stage", "1")
-      .flag("policy-steps", "N", "override the preset's A3C env steps", "0")
+      .flag("policy-steps", "N", "override the preset's A3C env steps (> 0; default: the preset's)", "0")
       .flag("update-order", "rounds|arrival", "A3C's update order (train-policy --help)", "rounds")
       .flag("living-reward", "R", "A3C's training reward per step that reaches nothing", "-0.005")
-      .flag("beta", "B", "override the preset's beta", "0");
+      .flag("beta", "B", "override the preset's beta (> 0; default: the preset's)", "0");
   add_connection_flags(args);
   if (!args.parse(argc, argv)) return 0;
   const Preset& preset = find_preset(args.str("preset"));
   const std::string out = args.str("out");
   const uint64_t seed = args.unsigned_integer("seed");
   const std::string difficulty = args.str("difficulty");
-  const int64_t policy_steps = args.integer("policy-steps") > 0 ? args.integer("policy-steps") : preset.policy_steps;
+  // An override is a positive number; 0 (the default) keeps the preset's.
+  auto positive_override = [&](const char* flag) {
+    if (args.has(flag) && !(args.number(flag) > 0))
+      throw UsageError(std::string("--") + flag + " " + args.str(flag) + ": must be > 0 (leave it out for the preset's)");
+  };
+  positive_override("policy-steps");
+  positive_override("beta");
+  const int64_t policy_steps = args.has("policy-steps") ? args.integer("policy-steps") : preset.policy_steps;
   // The policy stage's settings are checked here, by A3C's own rules, not after the frames and
   // beta-DRAW.
   if (difficulty != "easy" && difficulty != "medium")
@@ -137,7 +144,7 @@ int cmd_run(int argc, char** argv) {
   TrainDrawOptions td;
   td.data_dir = data;
   td.out_path = tp.encoder_checkpoint;
-  td.beta = args.number("beta") > 0 ? args.number("beta") : preset.beta;
+  td.beta = args.has("beta") ? args.number("beta") : preset.beta;
   td.epochs = preset.draw_epochs;
   td.model.enc_hidden = td.model.dec_hidden = preset.draw_hidden;
   td.batch = preset.draw_batch;
