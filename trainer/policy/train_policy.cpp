@@ -141,7 +141,8 @@ bool train_policy(Client& client, const TrainPolicyOptions& o) {
   TrainCounters c = trainer.train(factory);
   // The run's description, read back by eval and report.
   nlohmann::json run = {{"label", label}, {"encoder", o.encoder}, {"encoder_checkpoint", o.encoder_checkpoint},
-                        {"encoder_fingerprint", record.encoder_fingerprint}, {"difficulty", o.difficulty}, {"scenario", o.scenario}, {"scenario_file", o.scenario_file},
+                        {"encoder_fingerprint", record.encoder_fingerprint}, {"difficulty", o.difficulty},
+                        {"scenario", o.scenario}, {"scenario_file", o.scenario_file},
                         {"living_reward", o.living_reward}, {"seed", o.seed},
                         {"init_policy", o.init_policy}, {"init_policy_env_steps", init_steps},
                         {"env_steps", c.env_steps}, {"episodes", c.episodes}, {"wall_seconds", c.wall_seconds},
