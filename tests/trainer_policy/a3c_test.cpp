@@ -425,6 +425,24 @@ TEST(A3C, InterruptStopsEarlyWithACheckpointThatResumes) {
   std::system(("rm -rf " + dir).c_str());
 }
 
+// A resume with another worker count goes on from the next segment: no worker repeats the env
+// seeds of a segment the run has been through.
+TEST(A3C, ResumeWithMoreWorkersStartsThemAtTheNextSegment) {
+  const std::string dir = temp_dir();
+  A3CConfig one = small_config(7, dir);  // segments of 5 updates: the run ends 2 into its second
+  A3CTrainer first(one, fresh_bundle(1), nullptr);
+  first.train(scripted_envs());
+  EXPECT_EQ(load_training_checkpoint(dir + "/policy.pt").worker_updates, std::vector<int64_t>({7}));
+  A3CConfig two = small_config(11, dir);
+  two.workers = 2;
+  two.update_order = "rounds";
+  A3CTrainer second(two, fresh_bundle(1), nullptr);
+  EXPECT_EQ(second.train(scripted_envs()).updates, 11);
+  // Both from update 10 (the third segment), two updates each.
+  EXPECT_EQ(load_training_checkpoint(dir + "/policy.pt").worker_updates, std::vector<int64_t>({12, 12}));
+  std::system(("rm -rf " + dir).c_str());
+}
+
 // Envs that fail (a server gone, say) after a number of steps.
 class FailingEnvBatch : public testing::ScriptedEnvBatch {
  public:

@@ -162,7 +162,15 @@ struct A3CTrainer::Impl {
     // run is the usual reason to resume with another one), as config.json records.
     if (prev.restore_optimizer(*opt, cfg.optimizer))
       for (auto& group : opt->param_groups()) group.options().set_lr(cfg.lr);
-    if (static_cast<int>(prev.worker_updates.size()) == cfg.workers) worker_updates = prev.worker_updates;
+    if (static_cast<int>(prev.worker_updates.size()) == cfg.workers) {
+      worker_updates = prev.worker_updates;
+    } else if (!prev.worker_updates.empty()) {
+      // Another worker count: every worker starts at the segment after the furthest one reached,
+      // so none goes through a segment's env seeds again from the start of the run.
+      const int64_t hi = *std::max_element(prev.worker_updates.begin(), prev.worker_updates.end());
+      std::fill(worker_updates.begin(), worker_updates.end(),
+                (hi + cfg.segment_updates - 1) / cfg.segment_updates * cfg.segment_updates);
+    }
     if (!cfg.quiet)
       std::printf("resuming from %s at %lld env steps, lr %g (%s)\n", path("policy.pt").c_str(),
                   static_cast<long long>(bundle.counters.env_steps), cfg.lr, cfg.lr_schedule.c_str());
