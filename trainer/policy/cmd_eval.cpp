@@ -5,6 +5,7 @@
 #include "trainer/policy/policy_runs.h"
 
 namespace langground::trainer {
+
 int cmd_eval(int argc, char** argv) {
   ArgParser args("eval",
                  "Greedy evaluation: MT (--split train: train instructions on fresh layouts) or ZSL "
