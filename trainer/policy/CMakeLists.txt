@@ -14,7 +14,7 @@ add_library(langground_policy_core STATIC
 target_include_directories(langground_policy_core PUBLIC ${PROJECT_SOURCE_DIR}
   ${PROJECT_SOURCE_DIR}/client_sdk/include)
 target_link_libraries(langground_policy_core PUBLIC opencv_core opencv_imgproc opencv_imgcodecs
-  PRIVATE langground_sim nlohmann_json::nlohmann_json)
+  PRIVATE langground_sim langground_trainer_core nlohmann_json::nlohmann_json)
 
 # LibTorch parts (each TU ~15 s to compile).
 add_library(langground_policy STATIC

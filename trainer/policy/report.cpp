@@ -131,12 +131,10 @@ void draw_legend(cv::Mat& img, int top, const std::vector<Curve>& curves) {
   }
 }
 
-// A string field of a run's run.json; a missing one names the file.
-std::string run_field(const std::string& dir, const char* key) {
-  const std::string path = dir + "/run.json";
-  const json run = read_json(path);
+// A string field of a run's run.json (`run`, read from `dir`); a missing one names the file.
+std::string run_field(const json& run, const std::string& dir, const char* key) {
   if (!run.contains(key) || !run.at(key).is_string())
-    throw std::runtime_error("'" + path + "' has no \"" + key + "\" string");
+    throw std::runtime_error("'" + dir + "/run.json' has no \"" + key + "\" string");
   return run.at(key).get<std::string>();
 }
 
@@ -175,7 +173,7 @@ std::vector<TableRow> collect_table(const std::vector<std::string>& run_dirs) {
   std::map<std::string, TableRow> rows;
   std::map<std::pair<std::string, std::string>, std::string> source;  // (label, column) -> run dir
   for (const std::string& dir : run_dirs) {
-    const std::string label = run_field(dir, "label");
+    const std::string label = run_field(read_json(dir + "/run.json"), dir, "label");
     TableRow& row = rows[label];
     row.label = label;
     for (const char* column : kColumns) {
@@ -243,7 +241,8 @@ std::string table_csv(const std::vector<TableRow>& rows) {
 std::vector<std::string> plot_learning_curves(const std::vector<std::string>& run_dirs, const std::string& out_dir) {
   std::map<std::string, std::vector<Curve>> by_difficulty;
   for (const std::string& dir : run_dirs) {
-    by_difficulty[run_field(dir, "difficulty")].push_back(read_curve(dir, run_field(dir, "label")));
+    const json run = read_json(dir + "/run.json");
+    by_difficulty[run_field(run, dir, "difficulty")].push_back(read_curve(dir, run_field(run, dir, "label")));
   }
   std::vector<std::string> written;
   for (const auto& [difficulty, curves] : by_difficulty) {

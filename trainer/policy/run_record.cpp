@@ -1,28 +1,25 @@
 #include "trainer/policy/run_record.h"
 
-#include <cstdio>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <sstream>
 #include <stdexcept>
+#include <vector>
+
+#include "trainer/dataset.h"
 
 namespace langground::trainer {
 
 std::string file_fingerprint(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   if (!in) throw std::runtime_error("cannot read '" + path + "' to fingerprint it");
-  uint64_t h = 0xcbf29ce484222325ull;
-  char buf[1 << 16];
-  while (in.read(buf, sizeof buf) || in.gcount() > 0) {
-    for (std::streamsize i = 0; i < in.gcount(); ++i) {
-      h ^= static_cast<unsigned char>(buf[i]);
-      h *= 0x100000001b3ull;
-    }
+  uint64_t h = kFnv1a64Offset;  // the dataset checksum's FNV-1a, over the file in 64 KiB reads
+  std::vector<char> buf(1 << 16);
+  while (in.read(buf.data(), static_cast<std::streamsize>(buf.size())) || in.gcount() > 0) {
+    h = fnv1a64_update(h, buf.data(), static_cast<size_t>(in.gcount()));
     if (in.eof()) break;
   }
-  char hex[17];
-  std::snprintf(hex, sizeof hex, "%016llx", static_cast<unsigned long long>(h));
-  return hex;
+  return checksum_hex(h);
 }
 
 std::optional<RunRecord> read_run_record(const std::string& run_json) {
