@@ -1,6 +1,7 @@
 #include "trainer/cli_args.h"
 
 #include <cstdio>
+#include <limits>
 #include <sstream>
 
 namespace langground::trainer {
@@ -96,6 +97,15 @@ int64_t ArgParser::integer(const std::string& name) const {
   } catch (const std::exception&) {
   }
   throw UsageError("flag --" + name + " needs an integer, got '" + v + "'");
+}
+
+int ArgParser::int32(const std::string& name) const {
+  const int64_t x = integer(name);
+  if (x < std::numeric_limits<int>::min() || x > std::numeric_limits<int>::max())
+    throw UsageError("flag --" + name + " is out of range: " + std::to_string(x) + " (an int holds " +
+                     std::to_string(std::numeric_limits<int>::min()) + " to " +
+                     std::to_string(std::numeric_limits<int>::max()) + ")");
+  return static_cast<int>(x);
 }
 
 uint64_t ArgParser::unsigned_integer(const std::string& name) const {

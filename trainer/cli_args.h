@@ -35,6 +35,7 @@ class ArgParser {
   bool has(const std::string& name) const;  // given on the command line
   std::string str(const std::string& name) const;
   int64_t integer(const std::string& name) const;
+  int int32(const std::string& name) const;  // integer() that must also fit an int
   uint64_t unsigned_integer(const std::string& name) const;
   double number(const std::string& name) const;
   bool on(const std::string& name) const;

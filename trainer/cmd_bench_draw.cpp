@@ -28,7 +28,7 @@ int cmd_bench_draw(int argc, char** argv) {
   if (o.train_iters <= 0) throw UsageError("--iters must be > 0, got " + args.str("iters"));
   if (o.kind != "draw" && o.kind != "vae")
     throw UsageError("--model must be draw or vae, got '" + o.kind + "'");
-  init_torch_runtime(int(args.integer("threads")));
+  init_torch_runtime(args.int32("threads"));
   bench_draw(o);
   return 0;
 }

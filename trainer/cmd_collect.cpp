@@ -46,7 +46,7 @@ int cmd_collect(int argc, char** argv) {
   options.max_steps = args.integer("max-steps");
   options.seed = args.unsigned_integer("seed");
   options.forward_prob = args.number("forward-prob");
-  options.max_run = int(args.integer("max-run"));
+  options.max_run = args.int32("max-run");
   if (options.episodes <= 0) throw UsageError("--episodes must be > 0, got " + args.str("episodes"));
 
   auto client = connect(connection_options(args));

@@ -27,7 +27,7 @@ int cmd_encode(int argc, char** argv) {
   o.batch = args.integer("batch");
   o.progress = !args.on("quiet");
   if (o.batch <= 0) throw UsageError("--batch must be > 0, got " + args.str("batch"));
-  init_torch_runtime(int(args.integer("threads")));
+  init_torch_runtime(args.int32("threads"));
   const int64_t n = encode_dataset(o);
   std::fprintf(stderr, "encode: wrote %lld rows to %s\n", (long long)n, o.out_path.c_str());
   return 0;

@@ -33,7 +33,7 @@ int cmd_figures(int argc, char** argv) {
   o.max_grids = args.integer("max-grids");
   if (o.frames <= 0 || o.sweep_frames <= 0 || o.sweep_values < 2 || o.max_grids < 0)
     throw UsageError("--frames and --sweep-frames must be > 0, --sweep-values >= 2, --max-grids >= 0");
-  init_torch_runtime(int(args.integer("threads")));
+  init_torch_runtime(args.int32("threads"));
   make_figures(o);
   return 0;
 }

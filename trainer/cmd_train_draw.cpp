@@ -64,7 +64,7 @@ int cmd_train_draw(int argc, char** argv) {
   if (o.capacity_epochs > 0 && o.kl_capacity == 0)
     throw UsageError("--capacity-epochs " + args.str("capacity-epochs") + " ramps a KL target that is not set: "
                      "pass --kl-capacity C too");
-  init_torch_runtime(int(args.integer("threads")));
+  init_torch_runtime(args.int32("threads"));
   const TrainDrawResult r = train_draw(o);
   std::fprintf(stderr, "train-draw: %lld epochs done (%lld this run), %lld steps, last loss %.3f, %.0f frames/s\n",
                (long long)r.epochs_done, (long long)r.epochs_run, (long long)r.steps, r.last_loss,

@@ -23,10 +23,10 @@ ConnectionOptions connection_options(const ArgParser& args) {
   if (mode != "embedded" && mode != "remote")
     throw UsageError("--server " + mode + ": expected embedded or remote");
   o.embedded = mode == "embedded";
-  o.domain = static_cast<int>(args.integer("domain"));
+  o.domain = args.int32("domain");
   if (o.domain < -1 || o.domain > 232) throw UsageError("--domain " + std::to_string(o.domain) + ": expected 0..232");
   o.profile = args.str("profile");
-  o.server_workers = static_cast<int>(args.integer("server-workers"));
+  o.server_workers = args.int32("server-workers");
   return o;
 }
 

@@ -58,6 +58,27 @@ TEST(ArgParser, Errors) {
   EXPECT_TRUE(fails_with({"--data", "d", "--force=1"}, "takes no value"));
 }
 
+TEST(ArgParser, Int32RefusesWhatAnIntCannotHold) {
+  auto parsed = [](const std::string& beta) {
+    ArgParser p = make_parser();
+    Argv a({"--data", "d", "--beta", beta});
+    EXPECT_TRUE(p.parse(a.argc(), a.argv()));
+    return p;
+  };
+  EXPECT_EQ(parsed("2147483647").int32("beta"), 2147483647);
+  EXPECT_EQ(parsed("-2147483648").int32("beta"), -2147483648LL);
+  // 2^32 + 2 once read as 2 through a narrowing cast.
+  try {
+    parsed("4294967298").int32("beta");
+    ADD_FAILURE() << "4294967298 was accepted";
+  } catch (const UsageError& e) {
+    EXPECT_NE(std::string(e.what()).find("--beta is out of range: 4294967298"), std::string::npos)
+        << e.what();
+  }
+  EXPECT_THROW(parsed("-2147483649").int32("beta"), UsageError);
+  EXPECT_THROW(parsed("1.5").int32("beta"), UsageError);
+}
+
 TEST(ArgParser, HelpListsFlags) {
   ArgParser p = make_parser();
   Argv a({"--help"});

@@ -341,6 +341,8 @@ TEST(Cli, ExitStatuses) {
   // --lr is a number or "auto" (the encoder's default), read before anything connects.
   EXPECT_EQ(run_cli("train-policy --out /nonexistent/run --lr fast"), 2);
   EXPECT_EQ(run_cli("train-policy --out /nonexistent/run --envs-per-worker many"), 2);
+  // 2^32 + 2: once narrowed to 2 workers.
+  EXPECT_EQ(run_cli("train-policy --out /nonexistent/run --workers 4294967298"), 2);
 }
 
 }  // namespace

@@ -22,7 +22,7 @@ int cmd_bench_conv(int argc, char** argv) {
   o.iters = args.integer("iters");
   if (o.batch <= 0 || o.batch > 256) throw UsageError("--batch must be in 1..256, got " + args.str("batch"));
   if (o.iters <= 0) throw UsageError("--iters must be > 0, got " + args.str("iters"));
-  init_torch_runtime(int(args.integer("threads")));
+  init_torch_runtime(args.int32("threads"));
   bench_conv(o);
   return 0;
 }

@@ -29,10 +29,10 @@ int cmd_eval(int argc, char** argv) {
   o.agent = args.str("agent");
   o.difficulty = args.str("difficulty");
   o.split = args.str("split");
-  o.episodes = static_cast<int>(args.integer("episodes"));
-  o.envs = static_cast<int>(args.integer("envs"));
+  o.episodes = args.int32("episodes");
+  o.envs = args.int32("envs");
   o.seed = args.unsigned_integer("seed");
-  o.videos = static_cast<int>(args.integer("videos"));
+  o.videos = args.int32("videos");
   o.scenario = args.str("scenario");
   // Results land beside the policy (its run directory) unless told otherwise.
   const size_t slash = o.policy.find_last_of('/');

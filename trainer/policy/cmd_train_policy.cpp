@@ -47,12 +47,12 @@ int cmd_train_policy(int argc, char** argv) {
   o.conv_precision = args.str("conv-precision");
   o.difficulty = args.str("difficulty");
   o.total_steps = args.integer("steps");
-  o.workers = static_cast<int>(args.integer("workers"));
-  if (args.str("envs-per-worker") != "auto") o.envs_per_worker = static_cast<int>(args.integer("envs-per-worker"));
-  o.rollout = static_cast<int>(args.integer("rollout"));
-  o.threads_per_worker = static_cast<int>(args.integer("threads-per-worker"));
+  o.workers = args.int32("workers");
+  if (args.str("envs-per-worker") != "auto") o.envs_per_worker = args.int32("envs-per-worker");
+  o.rollout = args.int32("rollout");
+  o.threads_per_worker = args.int32("threads-per-worker");
   o.tau = args.number("tau");
-  o.rollout_epochs = static_cast<int>(args.integer("rollout-epochs"));
+  o.rollout_epochs = args.int32("rollout-epochs");
   o.ratio_clip = args.number("ratio-clip");
   o.update_order = args.str("update-order");
   o.optimizer = args.str("optimizer");
