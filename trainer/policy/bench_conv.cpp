@@ -27,6 +27,8 @@ double gemm_gflops(bool bf16, int64_t iters, at::Generator& gen) {
 
 struct LayerTiming {
   double forward_s = 0, backward_s = 0;
+  // The backward's two products on their own (the input gradient is 0 for the first layer).
+  double input_grad_s = 0, weight_grad_s = 0;
 };
 
 // One layer in the policy's layout for that precision. The first layer's input (the frames) needs
@@ -48,7 +50,29 @@ LayerTiming time_layer(const ConvLayerSpec& l, int64_t batch, int64_t h, int64_t
   // Backward = (forward with graph + backward) - forward.
   const double both = median_seconds(1, iters, [&] { torch::conv2d(x, weight, bias, l.stride).sum().backward(); });
   t.backward_s = std::max(both - t.forward_s, 1e-9);
+  at::Tensor grad_out;
+  {
+    torch::NoGradGuard no_grad;
+    grad_out = torch::conv2d(x, weight, bias, l.stride).normal_(0, 1, gen);  // the output's layout
+  }
+  auto backward_part = [&](bool input, bool weights) {
+    return median_seconds(1, iters, [&] {
+      at::convolution_backward(grad_out, x, weight, c10::nullopt, {l.stride, l.stride}, {0, 0}, {1, 1}, false,
+                               {0, 0}, 1, {input, weights, false});
+    });
+  };
+  if (input_grad) t.input_grad_s = backward_part(true, false);
+  t.weight_grad_s = backward_part(false, true);
   return t;
+}
+
+// Output pixels of conv layer `index` (0-based) for one frame.
+int64_t conv_output_pixels(int index, int64_t h, int64_t w) {
+  for (int i = 0; i <= index; ++i) {
+    h = kA3CGAConvStack[i].output_size(h);
+    w = kA3CGAConvStack[i].output_size(w);
+  }
+  return h * w;
 }
 
 double rollout_steps_per_s(bool bf16, const BenchConvOptions& o, at::Generator& gen) {
@@ -97,6 +121,7 @@ BenchConvResult bench_conv(const BenchConvOptions& o) {
   std::printf("%-30s %22s %22s %22s %22s\n", "layer (output)", "fp32 fwd", "fp32 bwd", "bf16 fwd", "bf16 bwd");
   int64_t h = o.frame_height, w = o.frame_width;
   double total[4] = {0, 0, 0, 0};
+  LayerTiming timings[3][2];
   for (int i = 0; i < 3; ++i) {
     const ConvLayerSpec& l = kA3CGAConvStack[i];
     const int64_t oh = l.output_size(h), ow = l.output_size(w);
@@ -108,7 +133,7 @@ BenchConvResult bench_conv(const BenchConvOptions& o) {
                   (long long)l.kernel, (long long)l.stride, (long long)oh, (long long)ow);
     std::printf("%-30s", name);
     for (int p = 0; p < 2; ++p) {
-      const LayerTiming t = time_layer(l, o.batch, h, w, p == 1, i > 0, o.iters, gen);
+      const LayerTiming t = timings[i][p] = time_layer(l, o.batch, h, w, p == 1, i > 0, o.iters, gen);
       total[2 * p] += t.forward_s;
       total[2 * p + 1] += t.backward_s;
       std::printf(" %8.2f ms %5.0f GFLOP/s %8.2f ms %5.0f GFLOP/s", t.forward_s * 1e3, flop / t.forward_s / 1e9,
@@ -121,6 +146,23 @@ BenchConvResult bench_conv(const BenchConvOptions& o) {
   std::printf("%-30s", "stack, per env step");
   for (double s : total) std::printf(" %8.3f ms %14s", s * 1e3 / o.batch, "");
   std::printf("\n");
+  // Which of the backward's two products costs more: each alone, per env step.
+  std::printf("%-30s %22s %22s %22s %22s\n", "backward split, per env step", "fp32 input grad",
+              "fp32 weight grad", "bf16 input grad", "bf16 weight grad");
+  for (int i = 0; i < 3; ++i) {
+    const ConvLayerSpec& l = kA3CGAConvStack[i];
+    std::printf("conv%-26d", i + 1);
+    for (int p = 0; p < 2; ++p) {
+      const LayerTiming& t = timings[i][p];
+      const double flop = 2.0 * l.out_channels * l.in_channels * l.kernel * l.kernel *
+                          conv_output_pixels(i, o.frame_height, o.frame_width);
+      for (double s : {t.input_grad_s, t.weight_grad_s}) {
+        if (s > 0) std::printf(" %8.3f ms %5.0f GFLOP/s", s * 1e3 / o.batch, flop * o.batch / s / 1e9);
+        else std::printf(" %22s", "-");
+      }
+    }
+    std::printf("\n");
+  }
   for (int p = 0; p < 2; ++p) r.rollout_steps_per_s[p] = rollout_steps_per_s(p == 1, o, gen);
   std::printf("policy rollout (20 steps x batch %lld, graph kept, then backward): fp32 %.0f steps/s, "
               "bf16 %.0f steps/s per %d thread(s)\n",

@@ -1,7 +1,8 @@
 // `langground-train bench-conv`: where the A3C-GA baseline's compute goes on this CPU. Measures the
 // core's GEMM ceiling (fp32, bf16), each conv layer's forward and backward in both precisions as
 // the policy runs them (fp32 NCHW, bf16 channels-last), and the policy's rollout rate: 20 steps of
-// one batch with the graph kept, then backward, i.e. one A3C update's compute without the envs.
+// one batch with the graph kept, then backward, i.e. one A3C update's compute without the envs. The
+// backward is also split into its input- and weight-gradient products, to show which one is slow.
 #pragma once
 
 #include <cstdint>
