@@ -11,9 +11,15 @@
 
 #include "tests/trainer/embedded_client.h"
 #include "tests/trainer/test_dirs.h"
+#include "tests/trainer/tiny_model.h"
+#include "trainer/checkpoint.h"
+#include "trainer/connection.h"
+#include "trainer/latent_model.h"
 #include "trainer/policy/policy_checkpoint.h"
+#include "trainer/policy/policy_net.h"
 #include "trainer/policy/policy_runs.h"
 #include "trainer/policy/run_lock.h"
+#include "trainer/policy/run_record.h"
 #include "trainer/policy/train_log.h"
 
 namespace langground::trainer {
@@ -134,6 +140,17 @@ TEST(TrainPolicySdk, TrainsResumesAndEvaluatesThroughTheSdk) {
   e.keep_longer_result = false;  // an explicit --out is written whatever it held
   evaluate_policy(*client, e);
   EXPECT_EQ(read_json(e.out).at("episodes"), 4);
+  // A result names the checkpoint it evaluated, and a longer one of another checkpoint (the run
+  // has trained on since) does not hold the cell.
+  nlohmann::json stale = read_json(e.out);
+  EXPECT_EQ(stale.at("policy_fingerprint"), file_fingerprint(e.policy));
+  EXPECT_EQ(stale.at("policy_env_steps"), 320);
+  stale["episodes"] = 1000;
+  stale["policy_fingerprint"] = "0123456789abcdef";
+  std::ofstream(e.out) << stale.dump();
+  e.keep_longer_result = true;
+  evaluate_policy(*client, e);
+  EXPECT_EQ(read_json(e.out).at("episodes"), 4);
 
   // Bad settings are named before anything runs.
   auto eval_error = [&](const EvalOptions& bad) -> std::string {
@@ -159,6 +176,49 @@ TEST(TrainPolicySdk, TrainsResumesAndEvaluatesThroughTheSdk) {
   } catch (const std::invalid_argument& err) {
     EXPECT_NE(std::string(err.what()).find("validation"), std::string::npos) << err.what();
   }
+}
+
+// eval reads a latent policy's frames through the encoder checkpoint it names; one of another
+// kind or size, or another file than the run recorded, is refused with both files named.
+TEST(TrainPolicySdk, EvalRefusesAnEncoderThePolicyWasNotTrainedOn) {
+  testing::TempDir tmp;
+  std::unique_ptr<Client> client = testing::connect_embedded_for_test();
+  torch::manual_seed(5);
+  const std::string draw = tmp.path + "/draw.pt", vae = tmp.path + "/vae.pt", other = tmp.path + "/draw2.pt";
+  save_checkpoint(draw, *make_model(testing::tiny_config()), nullptr, TrainProgress{});
+  save_checkpoint(vae, *make_model(testing::tiny_config("vae")), nullptr, TrainProgress{});
+  save_checkpoint(other, *make_model(testing::tiny_config()), nullptr, TrainProgress{});
+  PolicyBundle b;
+  b.vocab = Vocabulary::from_instructions(train_instructions(""));  // the benchmark's
+  PolicyConfig pc;
+  pc.encoder = "draw";
+  pc.vocab_size = b.vocab.size();
+  pc.latent_dim = testing::tiny_config().steps * testing::tiny_config().z_per_step;
+  b.net = make_policy(pc);
+  const std::string run = tmp.path + "/run";
+  std::filesystem::create_directories(run);
+  auto eval_error = [&](const std::string& encoder_checkpoint) -> std::string {
+    b.encoder_checkpoint = encoder_checkpoint;
+    save_training_checkpoint(run + "/policy.pt", b, nullptr, "", {});
+    EvalOptions e;
+    e.policy = run + "/policy.pt";
+    e.episodes = 2;
+    e.envs = 2;
+    try {
+      evaluate_policy(*client, e);
+    } catch (const std::invalid_argument& err) {
+      return err.what();
+    }
+    return "";
+  };
+  EXPECT_NE(eval_error(vae).find("holds a 12-d vae model"), std::string::npos) << eval_error(vae);
+  std::ofstream(run + "/run.json") << nlohmann::json{{"label", "beta-DRAW"}, {"encoder", "draw"},
+                                                     {"encoder_checkpoint", draw}, {"difficulty", "easy"},
+                                                     {"encoder_fingerprint", file_fingerprint(draw)}}
+                                          .dump();
+  const std::string moved = eval_error(other);  // the same kind and size, another file
+  EXPECT_NE(moved.find("is not the one policy " + run + "/policy.pt was trained on"), std::string::npos) << moved;
+  EXPECT_EQ(eval_error(draw), "");  // the recorded one evaluates
 }
 
 }  // namespace

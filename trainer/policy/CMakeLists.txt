@@ -29,7 +29,7 @@ add_library(langground_policy STATIC
 )
 target_link_libraries(langground_policy
   PUBLIC langground_policy_core langground_trainer_models opencv_videoio
-  PRIVATE nlohmann_json::nlohmann_json)
+  PRIVATE langground_sim nlohmann_json::nlohmann_json)
 
 # The phase-2 commands over the client SDK (linked into langground-train by trainer/CMakeLists.txt).
 add_library(langground_policy_sdk STATIC

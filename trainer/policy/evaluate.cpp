@@ -37,13 +37,17 @@ std::string EvalResult::to_json() const {
   nlohmann::json confused = nlohmann::json::array();
   for (const auto& [pair, count] : confusions)
     confused.push_back({{"target", pair.first}, {"reached", pair.second}, {"episodes", count}});
-  return nlohmann::json{{"episodes", episodes}, {"successes", successes}, {"wrong_object", wrong_object},
-                        {"timeouts", timeouts}, {"accuracy", accuracy},
-                        {"ci95", {ci_low, ci_high}}, {"mean_reward", mean_reward},
-                        {"mean_steps", mean_steps}, {"per_instruction", per},
-                        {"wrong_nearest", wrong_nearest}, {"wrong_nearest_chance", wrong_nearest_chance},
-                        {"confusions", confused}}
-      .dump(1);
+  nlohmann::json j{{"episodes", episodes}, {"successes", successes}, {"wrong_object", wrong_object},
+                   {"timeouts", timeouts}, {"accuracy", accuracy},
+                   {"ci95", {ci_low, ci_high}}, {"mean_reward", mean_reward},
+                   {"mean_steps", mean_steps}, {"per_instruction", per},
+                   {"wrong_nearest", wrong_nearest}, {"wrong_nearest_chance", wrong_nearest_chance},
+                   {"confusions", confused}};
+  if (!policy_fingerprint.empty()) {
+    j["policy_fingerprint"] = policy_fingerprint;
+    j["policy_env_steps"] = policy_env_steps;
+  }
+  return j.dump(1);
 }
 
 namespace {
@@ -105,7 +109,8 @@ EvalResult run_episodes(EnvBatch& envs, int episodes, uint64_t seed, const Actio
     choose(*obs, actions);
     if (record) before = *obs;
     obs = &envs.step(actions);
-    if (record) record(before[0], actions[0], (*obs)[0]);
+    // Videos show env 0's counted episodes only, not the ones it runs after its share.
+    if (record && done_count[0] < quota[0]) record(before[0], actions[0], (*obs)[0]);
     for (size_t e = 0; e < n; ++e) {
       const StepResult& s = (*obs)[e];
       if (done_count[e] >= quota[e]) continue;  // this env has run its share
@@ -180,7 +185,6 @@ VideoRecorder::VideoRecorder(std::string dir, int max_episodes, int scale)
     : impl_(new Impl{std::move(dir), max_episodes, scale, {}, 0}) {}
 VideoRecorder::~VideoRecorder() {
   if (impl_->writer.isOpened()) impl_->writer.release();
-  delete impl_;
 }
 
 void VideoRecorder::operator()(const StepResult& before, int action, const StepResult& after) {

@@ -5,6 +5,7 @@
 #include <cstdint>
 #include <functional>
 #include <map>
+#include <memory>
 #include <string>
 #include <utility>
 #include <vector>
@@ -37,6 +38,10 @@ struct EvalResult {
   std::map<std::pair<std::string, std::string>, int> confusions;
   int wrong_nearest = 0;
   double wrong_nearest_chance = 0;
+  // Which checkpoint was evaluated (file_fingerprint of the policy file) and how long it had
+  // trained; empty and -1 for the oracle. Written to the JSON when set.
+  std::string policy_fingerprint;
+  int64_t policy_env_steps = -1;
   std::string to_json() const;
 };
 
@@ -66,7 +71,7 @@ class VideoRecorder {
 
  private:
   struct Impl;
-  Impl* impl_;
+  std::unique_ptr<Impl> impl_;
   int written_ = 0;
 };
 

@@ -1,14 +1,15 @@
 #include "trainer/policy/policy_checkpoint.h"
 
-#include <fcntl.h>
 #include <sys/stat.h>
-#include <unistd.h>
 
 #include <cstdio>
 #include <cstring>
 #include <nlohmann/json.hpp>
+#include <sstream>
 #include <stdexcept>
 #include <torch/torch.h>
+
+#include "server/sim/atomic_file.h"
 
 namespace langground::trainer {
 
@@ -66,14 +67,11 @@ void save_training_checkpoint(const std::string& path, const PolicyBundle& b, co
                {"optimizer", opt ? opt_kind : ""},
                {"worker_updates", worker_updates}};
   ar.write("meta", json_to_tensor(meta));
-  const std::string tmp = path + ".tmp";
-  ar.save_to(tmp);
-  if (const int fd = ::open(tmp.c_str(), O_RDONLY); fd >= 0) {  // durable before it replaces the old one
-    ::fsync(fd);
-    ::close(fd);
-  }
-  if (std::rename(tmp.c_str(), path.c_str()) != 0)
-    throw std::runtime_error("cannot move checkpoint into place at '" + path + "'");
+  // Through a flushed temp file renamed into place: a crash or a full disk leaves the previous
+  // checkpoint whole.
+  std::ostringstream bytes;
+  ar.save_to(bytes);
+  sim::write_file_atomically(path, bytes.str());
 }
 
 TrainingCheckpoint::TrainingCheckpoint() = default;

@@ -39,14 +39,47 @@ std::string derived_label(const std::string& encoder, const std::string& ckpt) {
   return m.str();
 }
 
-// The episodes of an eval result already at `path`; 0 when there is none or it cannot be read.
-int recorded_episodes(const std::string& path) {
-  if (path.empty()) return 0;
+// What an eval result already at `path` covers: its episodes (0 when there is none or it cannot be
+// read) and the checkpoint it evaluated (empty when it does not say).
+struct RecordedResult {
+  int episodes = 0;
+  std::string policy_fingerprint;
+};
+RecordedResult recorded_result(const std::string& path) {
+  RecordedResult r;
+  if (path.empty()) return r;
   std::ifstream in(path);
-  if (!in) return 0;
+  if (!in) return r;
   const nlohmann::json j = nlohmann::json::parse(in, nullptr, /*allow_exceptions=*/false);
-  return j.is_object() && j.contains("episodes") && j.at("episodes").is_number_integer() ? j.at("episodes").get<int>()
-                                                                                      : 0;
+  if (!j.is_object()) return r;
+  if (j.contains("episodes") && j.at("episodes").is_number_integer()) r.episodes = j.at("episodes").get<int>();
+  if (j.contains("policy_fingerprint") && j.at("policy_fingerprint").is_string())
+    r.policy_fingerprint = j.at("policy_fingerprint").get<std::string>();
+  return r;
+}
+
+// The representation a latent policy was trained on, checked against it: the model kind and the
+// latent size must be the policy's, and when the run's run.json (beside the policy) records the
+// encoder's fingerprint, the file must be that one. The checkpoint's path is relative to where
+// training ran, so a file of the same name from another run would otherwise be used silently.
+std::shared_ptr<const Encoder> policy_encoder(const PolicyBundle& bundle, const std::string& policy_path) {
+  const PolicyConfig& pc = bundle.net->config();
+  const std::string& path = bundle.encoder_checkpoint;
+  auto encoder = std::make_shared<const Encoder>(path);
+  if (encoder->config().kind != pc.encoder || encoder->latent_dim() != pc.latent_dim)
+    throw std::invalid_argument("policy " + policy_path + " reads a " + std::to_string(pc.latent_dim) + "-d " +
+                                pc.encoder + " latent, but its encoder checkpoint '" + path + "' holds a " +
+                                std::to_string(encoder->latent_dim()) + "-d " + encoder->config().kind + " model");
+  const std::string run_json = std::filesystem::path(policy_path).parent_path().append("run.json").string();
+  const std::optional<RunRecord> run = read_run_record(run_json);
+  if (run && !run->encoder_fingerprint.empty()) {
+    const std::string fingerprint = file_fingerprint(path);
+    if (fingerprint != run->encoder_fingerprint)
+      throw std::invalid_argument("encoder checkpoint '" + path + "' (fingerprint " + fingerprint +
+                                  ") is not the one policy " + policy_path + " was trained on (" + run_json +
+                                  " records " + run->encoder_fingerprint + "); run eval from the directory training ran in");
+  }
+  return encoder;
 }
 
 }  // namespace
@@ -183,7 +216,7 @@ EvalResult evaluate_policy(Client& client, const EvalOptions& o) {
     if (o.policy.empty()) throw std::invalid_argument("eval needs --policy DIR/policy.pt (or --agent oracle)");
     bundle = load_policy_checkpoint(o.policy);
     if (bundle.net->config().uses_latent()) {
-      encoder = std::make_shared<const Encoder>(bundle.encoder_checkpoint);
+      encoder = policy_encoder(bundle, o.policy);
       width = static_cast<int>(encoder->config().width);
       height = static_cast<int>(encoder->config().height);
     }
@@ -204,10 +237,16 @@ EvalResult evaluate_policy(Client& client, const EvalOptions& o) {
     record = [&](const StepResult& b, int a, const StepResult& after) { (*videos)(b, a, after); };
   }
   EvalResult r = run_episodes(envs, o.episodes, seed, choose, record);
-  const int recorded = o.keep_longer_result ? recorded_episodes(o.out) : 0;
-  if (recorded > o.episodes) {
-    std::printf("eval: %s holds a %d-episode result, kept; this %d-episode one is not written (--out FILE to "
-                "keep it)\n", o.out.c_str(), recorded, o.episodes);
+  if (!o.policy.empty()) {
+    r.policy_fingerprint = file_fingerprint(o.policy);
+    r.policy_env_steps = bundle.counters.env_steps;
+  }
+  // A longer result of the same checkpoint stays; one of an earlier checkpoint (the run trained on
+  // since) or of unknown origin is replaced whatever its length.
+  const RecordedResult recorded = o.keep_longer_result ? recorded_result(o.out) : RecordedResult{};
+  if (recorded.episodes > o.episodes && recorded.policy_fingerprint == r.policy_fingerprint) {
+    std::printf("eval: %s holds a %d-episode result of this checkpoint, kept; this %d-episode one is not written "
+                "(--out FILE to keep it)\n", o.out.c_str(), recorded.episodes, o.episodes);
   } else if (!o.out.empty()) {
     sim::write_file_atomically(o.out, r.to_json() + "\n");
     std::printf("written %s\n", o.out.c_str());
