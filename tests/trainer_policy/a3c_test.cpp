@@ -486,6 +486,19 @@ TEST(A3C, BadCheckpointsAndConfigsGiveClearErrors) {
   std::fputs("not a checkpoint", f);
   std::fclose(f);
   EXPECT_THROW(load_policy_checkpoint(dir + "/policy.pt"), std::runtime_error);
+  // A file whose vocabulary is not its policy's (hand-assembled, or damaged) is refused.
+  PolicyBundle mismatched = fresh_bundle(1);
+  mismatched.vocab = Vocabulary::from_words({"only"});
+  save_training_checkpoint(dir + "/mismatched.pt", mismatched, nullptr, "", {});
+  try {
+    load_policy_checkpoint(dir + "/mismatched.pt");
+    FAIL() << "a checkpoint with a 2-entry vocabulary for a larger embedding was loaded";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("its vocabulary has 2 entries where its policy config says " +
+                                         std::to_string(fresh_bundle(1).vocab.size())),
+              std::string::npos)
+        << e.what();
+  }
   A3CConfig bad = small_config(1, "");
   bad.gamma = 1.5;
   EXPECT_THROW(A3CTrainer(bad, fresh_bundle(1), nullptr), std::invalid_argument);

@@ -4,6 +4,7 @@
 
 #include <cstdio>
 #include <cstring>
+#include <map>
 #include <nlohmann/json.hpp>
 #include <sstream>
 #include <stdexcept>
@@ -103,10 +104,20 @@ TrainingCheckpoint load_training_checkpoint(const std::string& path) {
     out.bundle.counters = counters_from(meta.at("counters"));
     out.optimizer_kind = meta.at("optimizer").get<std::string>();
     out.worker_updates = meta.at("worker_updates").get<std::vector<int64_t>>();
+    if (out.bundle.vocab.size() != cfg.vocab_size)
+      throw std::runtime_error("its vocabulary has " + std::to_string(out.bundle.vocab.size()) +
+                               " entries where its policy config says " + std::to_string(cfg.vocab_size));
     out.bundle.net = make_policy(cfg);
+    // Loading swaps in the stored tensors whatever their shapes: hold them to the config's.
+    std::map<std::string, std::vector<int64_t>> expected;
+    for (const auto& p : out.bundle.net->named_parameters()) expected[p.key()] = p.value().sizes().vec();
     torch::serialize::InputArchive policy_ar;
     out.archive_->read("policy", policy_ar);
     out.bundle.net->load(policy_ar);
+    for (const auto& p : out.bundle.net->named_parameters())
+      if (p.value().sizes().vec() != expected[p.key()])
+        throw std::runtime_error("parameter " + p.key() + " is " + c10::str(p.value().sizes()) +
+                                 " where its config makes " + c10::str(at::IntArrayRef(expected[p.key()])));
   } catch (const std::exception& e) {
     throw std::runtime_error("cannot load policy checkpoint '" + path + "': " + e.what());
   }
