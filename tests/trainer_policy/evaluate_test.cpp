@@ -160,10 +160,12 @@ TEST(Evaluate, WilsonIntervalMatchesKnownValues) {
   EXPECT_EQ(hi, 1.0);
 }
 
-TEST(Evaluate, RejectsZeroEpisodes) {
+TEST(Evaluate, RejectsZeroEpisodesAndNoEnvs) {
   testing::ScriptedEnvBatch envs(2, 8);
   auto choose = [](const std::vector<StepResult>&, std::vector<int>& a) { std::fill(a.begin(), a.end(), 0); };
   EXPECT_THROW(run_episodes(envs, 0, 1, choose), std::invalid_argument);
+  testing::ScriptedEnvBatch none(0, 8);  // the quota would divide by 0
+  EXPECT_THROW(run_episodes(none, 10, 1, choose), std::invalid_argument);
 }
 
 }  // namespace

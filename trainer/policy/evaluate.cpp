@@ -85,6 +85,7 @@ EvalResult run_episodes(EnvBatch& envs, int episodes, uint64_t seed, const Actio
                         const StepRecorder& record) {
   if (episodes < 1) throw std::invalid_argument("evaluation needs at least 1 episode, got " + std::to_string(episodes));
   const size_t n = envs.size();
+  if (n == 0) throw std::invalid_argument("evaluation needs at least 1 env, got an empty batch");
   std::vector<int> quota(n, episodes / static_cast<int>(n));
   for (size_t e = 0; e < static_cast<size_t>(episodes) % n; ++e) ++quota[e];
   std::vector<int> done_count(n, 0);
