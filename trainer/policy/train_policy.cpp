@@ -194,6 +194,7 @@ EvalResult evaluate_policy(Client& client, const EvalOptions& o) {
   init_torch_runtime(0);
   if (o.split != "train" && o.split != "test") throw std::invalid_argument("--split " + o.split + ": expected train or test");
   PolicyBundle bundle;
+  std::string policy_fingerprint;  // of the file loaded
   std::shared_ptr<const Encoder> encoder;
   int width = 300, height = 168;
   ActionChooser choose;
@@ -214,6 +215,8 @@ EvalResult evaluate_policy(Client& client, const EvalOptions& o) {
     width = height = 64;
   } else if (o.agent == "policy") {
     if (o.policy.empty()) throw std::invalid_argument("eval needs --policy DIR/policy.pt (or --agent oracle)");
+    // Read first: a run still training in that directory may replace the file after the load.
+    policy_fingerprint = file_fingerprint(o.policy);
     bundle = load_policy_checkpoint(o.policy);
     if (bundle.net->config().uses_latent()) {
       encoder = policy_encoder(bundle, o.policy);
@@ -237,8 +240,8 @@ EvalResult evaluate_policy(Client& client, const EvalOptions& o) {
     record = [&](const StepResult& b, int a, const StepResult& after) { (*videos)(b, a, after); };
   }
   EvalResult r = run_episodes(envs, o.episodes, seed, choose, record);
-  if (!o.policy.empty()) {
-    r.policy_fingerprint = file_fingerprint(o.policy);
+  if (!policy_fingerprint.empty()) {
+    r.policy_fingerprint = policy_fingerprint;
     r.policy_env_steps = bundle.counters.env_steps;
   }
   // A longer result of the same checkpoint stays; one of an earlier checkpoint (the run trained on
