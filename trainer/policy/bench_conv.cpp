@@ -66,15 +66,6 @@ LayerTiming time_layer(const ConvLayerSpec& l, int64_t batch, int64_t h, int64_t
   return t;
 }
 
-// Output pixels of conv layer `index` (0-based) for one frame.
-int64_t conv_output_pixels(int index, int64_t h, int64_t w) {
-  for (int i = 0; i <= index; ++i) {
-    h = kA3CGAConvStack[i].output_size(h);
-    w = kA3CGAConvStack[i].output_size(w);
-  }
-  return h * w;
-}
-
 double rollout_steps_per_s(bool bf16, const BenchConvOptions& o, at::Generator& gen) {
   PolicyConfig c;
   c.encoder = "conv";
@@ -122,10 +113,12 @@ BenchConvResult bench_conv(const BenchConvOptions& o) {
   int64_t h = o.frame_height, w = o.frame_width;
   double total[4] = {0, 0, 0, 0};
   LayerTiming timings[3][2];
+  double forward_flop[3];  // per batch
   for (int i = 0; i < 3; ++i) {
     const ConvLayerSpec& l = kA3CGAConvStack[i];
     const int64_t oh = l.output_size(h), ow = l.output_size(w);
     const double flop = 2.0 * o.batch * oh * ow * l.out_channels * l.in_channels * l.kernel * l.kernel;
+    forward_flop[i] = flop;
     const double backward_flop = flop * (i == 0 ? 1 : 2);  // weight gradient (+ input gradient)
     char name[64];
     std::snprintf(name, sizeof name, "conv%d %lld->%lld %lldx%lld/%lld (%lldx%lld)", i + 1,
@@ -150,14 +143,11 @@ BenchConvResult bench_conv(const BenchConvOptions& o) {
   std::printf("%-30s %22s %22s %22s %22s\n", "backward split, per env step", "fp32 input grad",
               "fp32 weight grad", "bf16 input grad", "bf16 weight grad");
   for (int i = 0; i < 3; ++i) {
-    const ConvLayerSpec& l = kA3CGAConvStack[i];
     std::printf("conv%-26d", i + 1);
     for (int p = 0; p < 2; ++p) {
       const LayerTiming& t = timings[i][p];
-      const double flop = 2.0 * l.out_channels * l.in_channels * l.kernel * l.kernel *
-                          conv_output_pixels(i, o.frame_height, o.frame_width);
-      for (double s : {t.input_grad_s, t.weight_grad_s}) {
-        if (s > 0) std::printf(" %8.3f ms %5.0f GFLOP/s", s * 1e3 / o.batch, flop * o.batch / s / 1e9);
+      for (double s : {t.input_grad_s, t.weight_grad_s}) {  // each product costs a forward's FLOPs
+        if (s > 0) std::printf(" %8.3f ms %5.0f GFLOP/s", s * 1e3 / o.batch, forward_flop[i] / s / 1e9);
         else std::printf(" %22s", "-");
       }
     }
