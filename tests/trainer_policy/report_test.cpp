@@ -12,6 +12,7 @@
 #include <gtest/gtest.h>
 
 #include "tests/trainer/test_dirs.h"
+#include "trainer/policy/run_record.h"
 
 namespace langground::trainer {
 namespace {
@@ -146,6 +147,73 @@ TEST(Report, UnreadableRunsAreNamedWithWhatIsWrong) {
   const std::string e = error_of({bad_eval});
   EXPECT_NE(e.find(bad_eval + "/eval-easy-zsl.json"), std::string::npos) << e;
   EXPECT_NE(e.find("ci95"), std::string::npos) << e;
+}
+
+// Only the run's own numbers fill its row: an Easy run's Medium result (a transfer evaluation)
+// or a result on another scenario is left out with a note, a file whose contents are not its
+// name's is refused, and a result of an earlier checkpoint is noted.
+TEST(Report, CellsAreTheRunsOwnResults) {
+  testing::TempDir tmp;
+  const std::string easy = make_run(tmp.path, "easy", "A3C-GA", "easy");
+  write(easy + "/run.json", R"({"label": "A3C-GA", "difficulty": "easy", "scenario": "benchmark"})");
+  add_eval(easy, "easy-mt", 0.9, 0.87, 0.92);
+  add_eval(easy, "medium-mt", 0.4, 0.36, 0.44);
+  write(easy + "/eval-easy-zsl.json",
+        R"({"accuracy": 0.5, "ci95": [0.4, 0.6], "episodes": 500, "difficulty": "easy", "split": "test",
+            "scenario": "my-rooms"})");
+  std::vector<std::string> notes;
+  auto rows = collect_table({easy}, &notes);
+  ASSERT_EQ(rows.size(), 1u);
+  EXPECT_EQ(rows[0].cells.count("medium-mt"), 0u);
+  EXPECT_EQ(rows[0].cells.count("easy-zsl"), 0u);
+  EXPECT_DOUBLE_EQ(rows[0].cells.at("easy-mt").accuracy, 0.9);
+  ASSERT_EQ(notes.size(), 2u);
+  EXPECT_NE(notes[0].find(easy + "/eval-easy-zsl.json' left out"), std::string::npos) << notes[0];
+  EXPECT_NE(notes[0].find("my-rooms"), std::string::npos) << notes[0];
+  EXPECT_NE(notes[1].find(easy + "/eval-medium-mt.json' left out"), std::string::npos) << notes[1];
+  EXPECT_NE(notes[1].find("transfer"), std::string::npos) << notes[1];
+
+  // A medium ZSL result under the easy MT name.
+  write(easy + "/eval-easy-mt.json",
+        R"({"accuracy": 0.5, "ci95": [0.4, 0.6], "episodes": 500, "difficulty": "medium", "split": "test"})");
+  const std::string m = error_of({easy});
+  EXPECT_NE(m.find(easy + "/eval-easy-mt.json' holds a medium --split test result"), std::string::npos) << m;
+
+  // A result of another checkpoint than the run's policy.pt stays in the table, noted.
+  write(easy + "/policy.pt", "weights");
+  write(easy + "/eval-easy-mt.json",
+        R"({"accuracy": 0.9, "ci95": [0.87, 0.92], "episodes": 500, "difficulty": "easy", "split": "train",
+            "scenario": "benchmark", "policy_fingerprint": "0123456789abcdef", "policy_env_steps": 832000})");
+  std::filesystem::remove(easy + "/eval-medium-mt.json");
+  std::filesystem::remove(easy + "/eval-easy-zsl.json");
+  notes.clear();
+  rows = collect_table({easy}, &notes);
+  EXPECT_DOUBLE_EQ(rows[0].cells.at("easy-mt").accuracy, 0.9);
+  ASSERT_EQ(notes.size(), 1u);
+  EXPECT_NE(notes[0].find("earlier checkpoint (832000 env steps)"), std::string::npos) << notes[0];
+  // The same file evaluated: no note.
+  write(easy + "/eval-easy-mt.json",
+        R"({"accuracy": 0.9, "ci95": [0.87, 0.92], "episodes": 500, "policy_fingerprint": ")" +
+            file_fingerprint(easy + "/policy.pt") + R"("})");
+  notes.clear();
+  collect_table({easy}, &notes);
+  EXPECT_TRUE(notes.empty()) << notes[0];
+
+  // One run given twice.
+  const std::string twice = error_of({easy, easy + "/"});
+  EXPECT_NE(twice.find("is given twice"), std::string::npos) << twice;
+}
+
+TEST(Report, LabelsAreEscapedAndSmallSamplesShowTheirSize) {
+  testing::TempDir tmp;
+  const std::string run = make_run(tmp.path, "r", "x", "easy");
+  write(run + "/run.json", R"({"label": "beta \"v2\" | big\nrun", "difficulty": "easy"})");
+  write(run + "/eval-easy-mt.json", R"({"accuracy": 0.5, "ci95": [0.4, 0.6], "episodes": 120})");
+  const auto rows = collect_table({run});
+  const std::string md = table_markdown(rows);
+  EXPECT_NE(md.find("| beta \"v2\" \\| big run | 0.50 [0.40, 0.60] (n = 120) | - | - | - |"), std::string::npos) << md;
+  const std::string csv = table_csv(rows);
+  EXPECT_NE(csv.find("\"beta \"\"v2\"\" | big\nrun\",easy-mt,0.5,0.4,0.6,120,\n"), std::string::npos) << csv;
 }
 
 TEST(Report, LearningCurvesAreOnePngPerDifficulty) {

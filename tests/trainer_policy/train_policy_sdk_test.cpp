@@ -145,6 +145,12 @@ TEST(TrainPolicySdk, TrainsResumesAndEvaluatesThroughTheSdk) {
   nlohmann::json stale = read_json(e.out);
   EXPECT_EQ(stale.at("policy_fingerprint"), file_fingerprint(e.policy));
   EXPECT_EQ(stale.at("policy_env_steps"), 320);
+  // ... and what it was evaluated on, which report holds against the run and the file's name.
+  EXPECT_EQ(stale.at("difficulty"), "easy");
+  EXPECT_EQ(stale.at("split"), "test");
+  EXPECT_EQ(stale.at("scenario"), "benchmark");
+  EXPECT_EQ(stale.at("envs"), 4);
+  EXPECT_EQ(stale.at("seed"), e.seed);
   stale["episodes"] = 1000;
   stale["policy_fingerprint"] = "0123456789abcdef";
   std::ofstream(e.out) << stale.dump();
@@ -164,6 +170,10 @@ TEST(TrainPolicySdk, TrainsResumesAndEvaluatesThroughTheSdk) {
   EvalOptions bad = e;
   bad.envs = 0;
   EXPECT_NE(eval_error(bad).find("--envs 0"), std::string::npos) << eval_error(bad);
+  bad = e;
+  bad.videos = 2;  // videos are env 0's episodes: 4 episodes over 4 envs give it one
+  EXPECT_NE(eval_error(bad).find("--videos 2"), std::string::npos) << eval_error(bad);
+  EXPECT_NE(eval_error(bad).find("runs 1"), std::string::npos) << eval_error(bad);
   bad = e;
   bad.agent = "oracle";  // its result would land in the policy's run directory
   EXPECT_NE(eval_error(bad).find("--policy " + e.policy), std::string::npos) << eval_error(bad);

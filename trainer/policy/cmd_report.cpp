@@ -23,8 +23,13 @@ int cmd_report(int argc, char** argv) {
   if (runs.empty()) throw UsageError("--runs: no run directories given");
   const std::string out = args.str("out");
   ensure_output_dir(out, "report");
-  auto rows = collect_table(runs);
-  const std::string md = table_markdown(rows);
+  std::vector<std::string> notes;
+  auto rows = collect_table(runs, &notes);
+  std::string md = table_markdown(rows);
+  if (!notes.empty()) {
+    md += "\nNotes:\n";
+    for (const std::string& n : notes) md += "- " + n + "\n";
+  }
   sim::write_file_atomically(out + "/table1.md", md);
   sim::write_file_atomically(out + "/table1.csv", table_csv(rows));
   std::printf("%s\n", md.c_str());

@@ -47,6 +47,13 @@ std::string EvalResult::to_json() const {
     j["policy_fingerprint"] = policy_fingerprint;
     j["policy_env_steps"] = policy_env_steps;
   }
+  if (!difficulty.empty()) {
+    j["difficulty"] = difficulty;
+    j["split"] = split;
+    j["scenario"] = scenario;
+    j["seed"] = seed;
+    j["envs"] = envs;
+  }
   return j.dump(1);
 }
 

@@ -42,6 +42,11 @@ struct EvalResult {
   // trained; empty and -1 for the oracle. Written to the JSON when set.
   std::string policy_fingerprint;
   int64_t policy_env_steps = -1;
+  // What was evaluated on (report checks a result against the run and its file name); written
+  // to the JSON when `difficulty` is set.
+  std::string difficulty, split, scenario;
+  uint64_t seed = 0;
+  int envs = 0;
   std::string to_json() const;
 };
 

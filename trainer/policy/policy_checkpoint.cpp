@@ -4,6 +4,7 @@
 
 #include <cstdio>
 #include <cstring>
+#include <fstream>
 #include <map>
 #include <nlohmann/json.hpp>
 #include <sstream>
@@ -11,12 +12,22 @@
 #include <torch/torch.h>
 
 #include "server/sim/atomic_file.h"
+#include "trainer/policy/run_record.h"
 
 namespace langground::trainer {
 
 using nlohmann::json;
 
 namespace {
+
+std::string file_bytes(const std::string& path) {
+  std::ifstream in(path, std::ios::binary | std::ios::ate);
+  if (!in) throw std::runtime_error("cannot open it");
+  std::string bytes(static_cast<size_t>(in.tellg()), '\0');
+  in.seekg(0);
+  if (!in.read(bytes.data(), static_cast<std::streamsize>(bytes.size()))) throw std::runtime_error("read failed");
+  return bytes;
+}
 
 constexpr const char* kFormat = "langground-policy-1";
 
@@ -93,7 +104,9 @@ TrainingCheckpoint load_training_checkpoint(const std::string& path) {
   TrainingCheckpoint out;
   out.archive_ = std::make_unique<torch::serialize::InputArchive>();
   try {
-    out.archive_->load_from(path);
+    const std::string bytes = file_bytes(path);
+    out.fingerprint = bytes_fingerprint(bytes);
+    out.archive_->load_from(bytes.data(), bytes.size());
     at::Tensor meta_t;
     out.archive_->read("meta", meta_t);
     json meta = tensor_to_json(meta_t);

@@ -57,6 +57,10 @@ struct TrainingCheckpoint {
   PolicyBundle bundle;
   std::string optimizer_kind;  // empty when it was saved without an optimizer
   std::vector<int64_t> worker_updates;
+  // file_fingerprint of the bytes the weights were read from: one read serves both, so a file
+  // replaced meanwhile (a run still training there) cannot pair one checkpoint's weights with
+  // another's fingerprint.
+  std::string fingerprint;
   // Loads the saved optimizer state into `optimizer` if it was saved by an optimizer of `kind`;
   // returns whether it did.
   bool restore_optimizer(torch::optim::Optimizer& optimizer, const std::string& kind) const;

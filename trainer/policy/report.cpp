@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
@@ -10,6 +11,7 @@
 #include <stdexcept>
 #include <utility>
 
+#include "trainer/policy/run_record.h"
 #include "trainer/policy/train_log.h"
 
 namespace langground::trainer {
@@ -139,8 +141,7 @@ std::string run_field(const json& run, const std::string& dir, const char* key) 
 }
 
 // One eval-*.json file as a table cell. A missing or mistyped field names the file.
-Cell read_cell(const std::string& path) {
-  const json e = read_json(path);
+Cell read_cell(const std::string& path, const json& e) {
   try {
     Cell cell;
     cell.present = true;
@@ -152,6 +153,27 @@ Cell read_cell(const std::string& path) {
   } catch (const json::exception& ex) {
     throw std::runtime_error("'" + path + "' is not an eval result (accuracy, ci95, episodes): " + ex.what());
   }
+}
+
+// Labels are free text (--label): a '|' or a line break would end a Markdown cell, a '"' a CSV field.
+std::string markdown_cell_text(const std::string& s) {
+  std::string out;
+  for (char ch : s) {
+    if (ch == '|') out += "\\|";
+    else out += (ch == '\n' || ch == '\r') ? ' ' : ch;
+  }
+  return out;
+}
+
+std::string csv_quoted(const std::string& s) {
+  std::string out = "\"";
+  for (char ch : s) out += ch == '"' ? std::string("\"\"") : std::string(1, ch);
+  return out + "\"";
+}
+
+// A string field of an eval result, "" when an older eval did not record it.
+std::string recorded(const json& e, const char* key) {
+  return e.contains(key) && e.at(key).is_string() ? e.at(key).get<std::string>() : "";
 }
 
 }  // namespace
@@ -169,24 +191,57 @@ bool paper_cell(const std::string& label, const std::string& column, double* val
   return false;
 }
 
-std::vector<TableRow> collect_table(const std::vector<std::string>& run_dirs) {
+std::vector<TableRow> collect_table(const std::vector<std::string>& run_dirs, std::vector<std::string>* notes) {
+  auto note = [&](const std::string& text) {
+    if (notes) notes->push_back(text);
+  };
   std::map<std::string, TableRow> rows;
   std::map<std::pair<std::string, std::string>, std::string> source;  // (label, column) -> run dir
+  std::map<std::string, std::string> given;                           // canonical path -> as given
   for (const std::string& dir : run_dirs) {
-    const std::string label = run_field(read_json(dir + "/run.json"), dir, "label");
+    auto [seen, first] = given.emplace(std::filesystem::weakly_canonical(dir).string(), dir);
+    if (!first) throw std::runtime_error("run '" + dir + "' is given twice (also as '" + seen->second + "')");
+    const json run = read_json(dir + "/run.json");
+    const std::string label = run_field(run, dir, "label");
+    const std::string run_difficulty = recorded(run, "difficulty"), run_scenario = recorded(run, "scenario");
+    const std::string policy = dir + "/policy.pt";
+    const std::string policy_now = file_exists(policy) ? file_fingerprint(policy) : "";
     TableRow& row = rows[label];
     row.label = label;
     for (const char* column : kColumns) {
       const std::string path = dir + "/eval-" + column + ".json";
       if (!file_exists(path)) continue;
+      const json e = read_json(path);
+      const std::string col = column, difficulty = col.substr(0, col.find('-'));
+      const std::string split = col.substr(col.find('-') + 1) == "mt" ? "train" : "test";
+      if (!recorded(e, "difficulty").empty() &&
+          (recorded(e, "difficulty") != difficulty || recorded(e, "split") != split))
+        throw std::runtime_error("'" + path + "' holds a " + recorded(e, "difficulty") + " --split " +
+                                 recorded(e, "split") + " result, not " + difficulty + " --split " + split +
+                                 " as its name says: rename it or evaluate again");
+      if (!run_difficulty.empty() && run_difficulty != difficulty) {
+        note("'" + path + "' left out: the run trained on " + run_difficulty + ", so its " + difficulty +
+             " result is a transfer evaluation, not this table's");
+        continue;
+      }
+      if (!recorded(e, "scenario").empty() && !run_scenario.empty() && recorded(e, "scenario") != run_scenario) {
+        note("'" + path + "' left out: it evaluates the scenario '" + recorded(e, "scenario") +
+             "', the run trained on '" + run_scenario + "'");
+        continue;
+      }
       // Two runs filling one cell would leave only the later one's number in the table.
-      auto [it, fresh] = source.emplace(std::make_pair(label, std::string(column)), dir);
+      auto [it, fresh] = source.emplace(std::make_pair(label, col), dir);
       if (!fresh)
         throw std::runtime_error("runs '" + it->second + "' and '" + dir + "' both have a " + column +
                                  " result under the label '" + label +
                                  "': one cell per label, so give one of them another \"label\" in its run.json "
                                  "or leave it out of --runs");
-      row.cells[column] = read_cell(path);
+      row.cells[column] = read_cell(path, e);
+      const std::string evaluated = recorded(e, "policy_fingerprint");
+      if (!evaluated.empty() && !policy_now.empty() && evaluated != policy_now)
+        note("'" + path + "' evaluates an earlier checkpoint (" +
+             (e.contains("policy_env_steps") ? e.at("policy_env_steps").dump() : std::string("?")) +
+             " env steps) than '" + policy + "' holds now");
     }
   }
   std::vector<TableRow> out;
@@ -201,12 +256,13 @@ std::string table_markdown(const std::vector<TableRow>& rows) {
   std::ostringstream m;
   m << "| Model | Easy MT | Easy ZSL | Medium MT | Medium ZSL |\n|---|---|---|---|---|\n";
   for (const TableRow& r : rows) {
-    m << "| " << r.label;
+    m << "| " << markdown_cell_text(r.label);
     for (const char* column : kColumns) {
       m << " | ";
       auto it = r.cells.find(column);
       if (it != r.cells.end() && it->second.present)
-        m << fmt(it->second.accuracy) << " [" << fmt(it->second.low) << ", " << fmt(it->second.high) << "]";
+        m << fmt(it->second.accuracy) << " [" << fmt(it->second.low) << ", " << fmt(it->second.high) << "]"
+          << (it->second.episodes < 500 ? " (n = " + std::to_string(it->second.episodes) + ")" : "");
       else
         m << "-";
       double p;
@@ -228,7 +284,7 @@ std::string table_csv(const std::vector<TableRow>& rows) {
       double p = 0;
       const bool has_paper = paper_cell(r.label, column, &p);
       if ((it == r.cells.end() || !it->second.present) && !has_paper) continue;
-      m << '"' << r.label << "\"," << column << ",";
+      m << csv_quoted(r.label) << "," << column << ",";
       if (it != r.cells.end() && it->second.present)
         m << it->second.accuracy << "," << it->second.low << "," << it->second.high << "," << it->second.episodes;
       else

@@ -21,13 +21,19 @@ struct TableRow {
 
 // Rows merged by label across runs (a label's Easy and Medium runs share one row), in the order
 // of the paper's table for its rows and their variants (see paper_cell), then the rest by name.
-// Two runs that fill one cell of a label are refused, naming both.
-std::vector<TableRow> collect_table(const std::vector<std::string>& run_dirs);
+// Two runs that fill one cell of a label, or one run given twice, are refused, naming both; so is
+// an eval file that records another difficulty or split than its name's. Results that are not
+// the run's own Table 1 numbers are left out with a note in `notes` (may be null): another
+// difficulty than the run trained on (a transfer evaluation) or another scenario. A result of an
+// earlier checkpoint than the run's policy.pt stays in, with a note.
+std::vector<TableRow> collect_table(const std::vector<std::string>& run_dirs,
+                                    std::vector<std::string>* notes = nullptr);
 // The seed paper's Table 1 number for a label's cell, if it has one: the label is a paper row's
 // ("A3C-GA", "beta-DRAW, beta = 20") or one of its variants ("A3C-GA, seed 2", "beta-DRAW, beta = 1
 // (25 epochs)"), whose rows follow the paper's in the table.
 bool paper_cell(const std::string& label, const std::string& column, double* value);
 
+// Cells of fewer than 500 episodes (the benchmark's minimum for a reported number) show their count.
 std::string table_markdown(const std::vector<TableRow>& rows);
 std::string table_csv(const std::vector<TableRow>& rows);
 

@@ -22,6 +22,10 @@ std::string file_fingerprint(const std::string& path) {
   return checksum_hex(h);
 }
 
+std::string bytes_fingerprint(const std::string& bytes) {
+  return checksum_hex(fnv1a64_update(kFnv1a64Offset, bytes.data(), bytes.size()));
+}
+
 std::optional<RunRecord> read_run_record(const std::string& run_json) {
   std::ifstream in(run_json);
   if (!in) return std::nullopt;

@@ -21,6 +21,8 @@ struct RunRecord {
 // FNV-1a (64-bit) of a file's bytes as 16 hex digits: tells two checkpoints apart whatever their
 // paths. Throws std::runtime_error naming the path when it cannot be read.
 std::string file_fingerprint(const std::string& path);
+// The same fingerprint of bytes already in memory (equal to file_fingerprint of a file holding them).
+std::string bytes_fingerprint(const std::string& bytes);
 
 // The record in a run.json; nullopt when the file does not exist (a fresh directory, or a run
 // killed before it finished its first call). Throws std::runtime_error naming the file when it is

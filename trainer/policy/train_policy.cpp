@@ -13,6 +13,7 @@
 #include "trainer/encoder.h"
 #include "trainer/output_dir.h"
 #include "trainer/policy/a3c.h"
+#include "trainer/policy/policy_checkpoint.h"
 #include "trainer/policy/policy_runs.h"
 #include "trainer/policy/run_lock.h"
 #include "trainer/policy/run_record.h"
@@ -206,6 +207,12 @@ EvalResult evaluate_policy(Client& client, const EvalOptions& o) {
   in_range("--episodes", o.episodes, 1, 1000000);
   in_range("--envs", o.envs, 1, 1024);
   in_range("--videos", o.videos, 0, 1000);
+  // Only env 0's episodes are recorded (run_episodes), and it runs its share of the quota.
+  const int env0_episodes = (o.episodes + o.envs - 1) / o.envs;
+  if (o.videos > env0_episodes)
+    throw std::invalid_argument("--videos " + std::to_string(o.videos) + ": videos are of env 0's episodes, and with --episodes " +
+                                std::to_string(o.episodes) + " over --envs " + std::to_string(o.envs) + " it runs " +
+                                std::to_string(env0_episodes) + "; ask for at most that many or fewer --envs");
   if (o.agent == "oracle") {
     // Its result would land in that policy's run directory, where report reads the policy's.
     if (!o.policy.empty())
@@ -215,9 +222,9 @@ EvalResult evaluate_policy(Client& client, const EvalOptions& o) {
     width = height = 64;
   } else if (o.agent == "policy") {
     if (o.policy.empty()) throw std::invalid_argument("eval needs --policy DIR/policy.pt (or --agent oracle)");
-    // Read first: a run still training in that directory may replace the file after the load.
-    policy_fingerprint = file_fingerprint(o.policy);
-    bundle = load_policy_checkpoint(o.policy);
+    TrainingCheckpoint loaded = load_training_checkpoint(o.policy);
+    policy_fingerprint = loaded.fingerprint;
+    bundle = std::move(loaded.bundle);
     if (bundle.net->config().uses_latent()) {
       encoder = policy_encoder(bundle, o.policy);
       width = static_cast<int>(encoder->config().width);
@@ -244,6 +251,11 @@ EvalResult evaluate_policy(Client& client, const EvalOptions& o) {
     r.policy_fingerprint = policy_fingerprint;
     r.policy_env_steps = bundle.counters.env_steps;
   }
+  r.difficulty = o.difficulty;
+  r.split = o.split;
+  r.scenario = o.scenario;
+  r.seed = o.seed;
+  r.envs = o.envs;
   // A longer result of the same checkpoint stays; one of an earlier checkpoint (the run trained on
   // since) or of unknown origin is replaced whatever its length.
   const RecordedResult recorded = o.keep_longer_result ? recorded_result(o.out) : RecordedResult{};
