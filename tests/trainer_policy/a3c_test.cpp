@@ -103,6 +103,63 @@ TEST(A3C, SgdUpdateMovesTheWeightsInProportionToTheRate) {
       << "largest gap " << (moved[1] - 2 * moved[0]).abs().max().item<double>();
 }
 
+// Adam's first update moves every weight with a clear gradient by lr (m / sqrt(v) = g / |g| after
+// bias correction): the zero-gradient step that allocates its state must not count as a step.
+TEST(A3C, AdamsFirstUpdateIsAFullStep) {
+  PolicyBundle b = fresh_bundle(1);
+  std::vector<at::Tensor> start;
+  for (const auto& p : b.net->parameters()) start.push_back(p.detach().clone().flatten());
+  A3CConfig cfg = small_config(1, "");
+  cfg.optimizer = "adam";
+  cfg.lr = 1e-3;
+  A3CTrainer trainer(cfg, b, nullptr);
+  EXPECT_EQ(trainer.train(scripted_envs()).updates, 1);
+  std::vector<at::Tensor> delta;
+  const auto after = trainer.bundle().net->parameters();
+  for (size_t i = 0; i < after.size(); ++i) delta.push_back(after[i].detach().flatten() - start[i]);
+  const double largest = torch::cat(delta).abs().max().item<double>();
+  EXPECT_GT(largest, 0.999e-3);  // 0.74e-3 when the allocating step counted
+  EXPECT_LT(largest, 1.0001e-3);
+}
+
+// A NaN reaching the loss (here through the critic) stops the run before its update is applied.
+TEST(A3C, ANonFiniteGradientStopsTheRunBeforeTheUpdate) {
+  PolicyBundle b = fresh_bundle(1);
+  {
+    torch::NoGradGuard no_grad;
+    b.net->named_parameters()["critic.bias"].fill_(std::nan(""));
+  }
+  std::vector<at::Tensor> start;
+  for (const auto& p : b.net->parameters()) start.push_back(p.detach().clone());
+  A3CTrainer trainer(small_config(2, ""), b, nullptr);
+  try {
+    trainer.train(scripted_envs());
+    FAIL() << "a NaN gradient was applied";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("gradient norm of nan"), std::string::npos) << e.what();
+  }
+  const auto after = trainer.bundle().net->parameters();
+  for (size_t i = 0; i < after.size(); ++i)
+    EXPECT_TRUE(torch::allclose(after[i].detach(), start[i], 0, 0, /*equal_nan=*/true)) << "parameter " << i;
+}
+
+// A resume with another instruction set of the same size is refused: the embedding rows would
+// belong to other words.
+TEST(A3C, ResumeRefusesAnotherVocabularyOfTheSameSize) {
+  const std::string dir = temp_dir();
+  A3CTrainer(small_config(1, dir), fresh_bundle(1), nullptr).train(scripted_envs());
+  PolicyBundle other = fresh_bundle(1);
+  other.vocab = Vocabulary::from_instructions({"turn left", "turn right", "go backward"});
+  ASSERT_EQ(other.vocab.size(), fresh_bundle(1).vocab.size());
+  try {
+    A3CTrainer(small_config(2, dir), other, nullptr).train(scripted_envs());
+    FAIL() << "resumed with another vocabulary";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("its vocabulary (6 words) is not this run's"), std::string::npos) << e.what();
+  }
+  std::system(("rm -rf " + dir).c_str());
+}
+
 TEST(A3C, ConcurrentWorkersStopAtTheBudgetRoundedUpToARollout) {
   // Each worker claims its rollout's env steps before it starts one, so workers running side by
   // side end at the budget, not a rollout or more past it per worker still running. In rounds

@@ -4,6 +4,7 @@
 // resumed run read back.
 #include <gtest/gtest.h>
 
+#include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <sstream>
@@ -68,6 +69,13 @@ TEST(TrainPolicySdk, TrainsResumesAndEvaluatesThroughTheSdk) {
   o.living_reward = -0.01;
   o.log_every_s = 0.2;
   o.label = "A3C-GA, test";
+  {
+    // Bad A3C settings are refused before the run directory is made.
+    TrainPolicyOptions bad = o;
+    bad.rollout = 0;
+    EXPECT_THROW(train_policy(*client, bad), std::invalid_argument);
+    EXPECT_FALSE(std::filesystem::exists(o.out_dir));
+  }
   ASSERT_TRUE(train_policy(*client, o));
   nlohmann::json run = read_json(o.out_dir + "/run.json");
   EXPECT_EQ(run.at("label"), "A3C-GA, test");

@@ -21,6 +21,7 @@
 #include "trainer/policy/actor_critic_loss.h"
 #include "trainer/policy/gae.h"
 #include "trainer/policy/observation.h"
+#include "trainer/policy/run_record.h"
 #include "trainer/policy/train_log.h"
 #include "trainer/policy/update_rounds.h"
 
@@ -86,8 +87,11 @@ struct A3CTrainer::Impl {
     if (cfg.optimizer == "adam") {
       opt = std::make_unique<torch::optim::Adam>(params, torch::optim::AdamOptions(cfg.lr));
       // Materialise Adam's state before workers start (its lazy creation is not thread-safe):
-      // with zero gradients the step moves nothing but allocates the moments.
+      // with zero gradients the step moves nothing but allocates the moments. It counts as a
+      // step, though: set back to 0, so the first real update is Adam's first (a full lr step,
+      // not 0.74 lr with the bias corrections one step behind).
       opt->step();
+      for (auto& entry : opt->state()) static_cast<torch::optim::AdamParamState&>(*entry.second).step(0);
     } else {
       opt = std::make_unique<torch::optim::SGD>(params, torch::optim::SGDOptions(cfg.lr));
     }
@@ -119,7 +123,13 @@ struct A3CTrainer::Impl {
   void backward_clipped(PolicyNet& local, const std::vector<at::Tensor>& local_params, const at::Tensor& loss) const {
     loss.backward();
     local.finish_backward();
-    torch::nn::utils::clip_grad_norm_(local_params, cfg.grad_clip);
+    const double norm = torch::nn::utils::clip_grad_norm_(local_params, cfg.grad_clip);
+    // Clipping cannot tame a NaN or an infinity, and one update would carry it into the shared
+    // weights and Adam's moments (and the next checkpoint over the last good one).
+    if (!std::isfinite(norm))
+      throw std::runtime_error("A3C: a gradient norm of " + std::to_string(norm) + " (loss " +
+                               std::to_string(loss.item<double>()) +
+                               "); the update is dropped and the weights before it are kept");
   }
 
   // One replay of a stored rollout under the shared model's current weights, applied to it: the
@@ -149,6 +159,14 @@ struct A3CTrainer::Impl {
 
   ActorCriticWeights loss_weights() const { return {cfg.entropy_coef, cfg.value_coef, cfg.ratio_clip}; }
 
+  // Two encoder paths name the same latent when they are equal or their files' bytes are (the
+  // checkpoint records the path as given, relative to where training ran).
+  static bool same_encoder(const std::string& a, const std::string& b) {
+    if (a == b) return true;
+    if (a.empty() || b.empty() || !std::filesystem::exists(a) || !std::filesystem::exists(b)) return false;
+    return file_fingerprint(a) == file_fingerprint(b);
+  }
+
   // Continues from DIR/policy.pt: weights, counters, the optimizer's state (when it is the same
   // kind) and each worker's place in its reseeding schedule.
   void resume() {
@@ -156,6 +174,16 @@ struct A3CTrainer::Impl {
     if (prev.bundle.net->config().to_json() != bundle.net->config().to_json())
       throw std::runtime_error("cannot resume from '" + path("policy.pt") + "': it holds a different policy (" +
                                prev.bundle.net->config().to_json() + ")");
+    // Same sizes are not the same task: a swapped word moves embedding rows to other words.
+    if (prev.bundle.vocab.words() != bundle.vocab.words())
+      throw std::runtime_error("cannot resume from '" + path("policy.pt") + "': its vocabulary (" +
+                               std::to_string(prev.bundle.vocab.size()) +
+                               " words) is not this run's; another instruction set needs a new --out "
+                               "(with --init-policy to start from these weights)");
+    if (!same_encoder(prev.bundle.encoder_checkpoint, bundle.encoder_checkpoint))
+      throw std::runtime_error("cannot resume from '" + path("policy.pt") + "': it learned from the encoder '" +
+                               prev.bundle.encoder_checkpoint + "', this run reads '" + bundle.encoder_checkpoint +
+                               "'; another latent needs a new --out (with --init-policy)");
     copy_parameters(*bundle.net, *prev.bundle.net);
     bundle.counters = prev.bundle.counters;
     // The archive brings its learning rate back; this run's --lr wins (a lower rate to finish a

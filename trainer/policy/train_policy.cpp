@@ -116,6 +116,9 @@ A3CConfig a3c_config(const TrainPolicyOptions& o) {
 bool train_policy(Client& client, const TrainPolicyOptions& o) {
   init_torch_runtime(0);
   if (o.out_dir.empty()) throw std::invalid_argument("train-policy needs an output directory (--out)");
+  // Bad settings are named before anything is loaded or the run directory is made.
+  A3CConfig cfg = a3c_config(o);
+  cfg.validate();
   PolicyBundle bundle;
   bundle.vocab = Vocabulary::from_instructions(train_instructions(o.scenario_file));
   PolicyConfig pc;
@@ -144,7 +147,6 @@ bool train_policy(Client& client, const TrainPolicyOptions& o) {
     std::printf("train-policy: weights from %s (trained %lld env steps); fresh optimizer and counters\n",
                 o.init_policy.c_str(), static_cast<long long>(init_steps));
   }
-  A3CConfig cfg = a3c_config(o);
   const RunRecord record{o.label.empty() ? derived_label(o.encoder, o.encoder_checkpoint) : o.label,
                          o.encoder,
                          o.encoder_checkpoint,
@@ -164,6 +166,19 @@ bool train_policy(Client& client, const TrainPolicyOptions& o) {
         std::printf("train-policy: note: %s\n", note.c_str());
       if (o.label.empty() && !recorded->label.empty()) label = recorded->label;
     }
+  // The run's description, read back by eval, report and a resume's checks: written before the
+  // first checkpoint too, so that a run killed before its end is still checked when it resumes.
+  auto write_run_json = [&](const TrainCounters& c) {
+    nlohmann::json run = {{"label", label}, {"encoder", o.encoder}, {"encoder_checkpoint", o.encoder_checkpoint},
+                          {"encoder_fingerprint", record.encoder_fingerprint}, {"difficulty", o.difficulty},
+                          {"scenario", o.scenario}, {"scenario_file", o.scenario_file},
+                          {"living_reward", o.living_reward}, {"seed", o.seed},
+                          {"init_policy", o.init_policy}, {"init_policy_env_steps", init_steps},
+                          {"env_steps", c.env_steps}, {"episodes", c.episodes}, {"wall_seconds", c.wall_seconds},
+                          {"steps_per_second", c.env_steps / std::max(1e-9, c.wall_seconds)}};
+    sim::write_file_atomically(o.out_dir + "/run.json", run.dump(1) + "\n");
+  };
+  if (!std::filesystem::exists(o.out_dir + "/run.json")) write_run_json(TrainCounters{});
   A3CTrainer trainer(cfg, bundle, encoder);
   auto factory = [&](int w) -> std::unique_ptr<EnvBatch> {
     const uint64_t seed = o.seed * 1000003ull + static_cast<uint64_t>(w) * cfg.envs_per_worker;
@@ -173,15 +188,7 @@ bool train_policy(Client& client, const TrainPolicyOptions& o) {
   std::printf("train-policy: %s on %s, %d workers x %d envs, %lld env steps, frames %dx%d\n", label.c_str(),
               o.difficulty.c_str(), o.workers, cfg.envs_per_worker, static_cast<long long>(o.total_steps), width, height);
   TrainCounters c = trainer.train(factory);
-  // The run's description, read back by eval and report.
-  nlohmann::json run = {{"label", label}, {"encoder", o.encoder}, {"encoder_checkpoint", o.encoder_checkpoint},
-                        {"encoder_fingerprint", record.encoder_fingerprint}, {"difficulty", o.difficulty},
-                        {"scenario", o.scenario}, {"scenario_file", o.scenario_file},
-                        {"living_reward", o.living_reward}, {"seed", o.seed},
-                        {"init_policy", o.init_policy}, {"init_policy_env_steps", init_steps},
-                        {"env_steps", c.env_steps}, {"episodes", c.episodes}, {"wall_seconds", c.wall_seconds},
-                        {"steps_per_second", c.env_steps / std::max(1e-9, c.wall_seconds)}};
-  sim::write_file_atomically(o.out_dir + "/run.json", run.dump(1) + "\n");
+  write_run_json(c);
   std::printf("train-policy: %lld env steps in %.0f s (%.0f steps/s), %lld episodes, checkpoint %s/policy.pt\n",
               static_cast<long long>(c.env_steps), c.wall_seconds, c.env_steps / std::max(1e-9, c.wall_seconds),
               static_cast<long long>(c.episodes), o.out_dir.c_str());
