@@ -311,6 +311,34 @@ TEST(A3C, ResumedRunEqualsAnUninterruptedOne) {
   std::system(("rm -rf " + a_dir + " " + b_dir).c_str());
 }
 
+// Records the seeds its envs are reset with.
+class SeedRecordingEnvs : public testing::ScriptedEnvBatch {
+ public:
+  explicit SeedRecordingEnvs(std::vector<uint64_t>* seeds) : ScriptedEnvBatch(8, kFrame), seeds_(seeds) {}
+  const std::vector<StepResult>& reset(uint64_t seed) override {
+    seeds_->push_back(seed);
+    return ScriptedEnvBatch::reset(seed);
+  }
+
+ private:
+  std::vector<uint64_t>* seeds_;
+};
+
+// A run that ended at its budget inside a segment (7 updates, segments of 5) and is then extended
+// goes on with new env streams, not the segment's start again: those layouts were learned on.
+TEST(A3C, ExtendingARunFromInsideASegmentDrawsNewEnvs) {
+  const std::string dir = temp_dir();
+  std::vector<uint64_t> seeds;
+  auto recording = [&](int) { return std::make_unique<SeedRecordingEnvs>(&seeds); };
+  A3CTrainer(small_config(7, dir), fresh_bundle(2), nullptr).train(recording);
+  ASSERT_EQ(seeds.size(), 2u);  // segment 0 at update 0, segment 1 at update 5
+  A3CTrainer(small_config(10, dir), fresh_bundle(2), nullptr).train(recording);
+  ASSERT_GE(seeds.size(), 3u);  // updates 7..9, the rest of segment 1 (then segment 2's, before the budget check)
+  EXPECT_NE(seeds[2], seeds[1]);
+  EXPECT_NE(seeds[2], seeds[0]);
+  std::system(("rm -rf " + dir).c_str());
+}
+
 std::vector<std::string> read_lines(const std::string& path) {
   std::ifstream in(path);
   std::vector<std::string> lines;

@@ -288,8 +288,14 @@ void A3CTrainer::Impl::run_worker(int w, EnvBatch& envs) {
         std::lock_guard<std::mutex> lock(mu);
         checkpoint_locked();
       }
-      obs = &envs.reset(mix_seed(cfg.seed, w + 1, static_cast<uint64_t>(segment)));
-      gen = at::detail::createCPUGenerator(mix_seed(cfg.seed, w + 101, static_cast<uint64_t>(segment)));
+      // A start inside a segment (a run extended past the budget it ended at between two
+      // checkpoints) cannot pick the streams up where they stood; fresh ones for the rest of the
+      // segment, rather than its start again, keep it from replaying the layouts it learned on.
+      const uint64_t stream = my_updates % cfg.segment_updates == 0
+                                  ? static_cast<uint64_t>(segment)
+                                  : mix_seed(static_cast<uint64_t>(segment), 0x5EED, static_cast<uint64_t>(my_updates));
+      obs = &envs.reset(mix_seed(cfg.seed, w + 1, stream));
+      gen = at::detail::createCPUGenerator(mix_seed(cfg.seed, w + 101, stream));
       state = local->initial_state(E);
       std::fill(episode_return.begin(), episode_return.end(), 0.0);
       // Row order changes the GRU's batched arithmetic in the last bits: rebuild the table so a
@@ -487,7 +493,7 @@ TrainCounters A3CTrainer::train(const EnvBatchFactory& make_envs) {
       std::this_thread::sleep_for(std::chrono::milliseconds(50));
       if (cfg.interrupt && cfg.interrupt->load() && !m.stop.load()) {
         std::lock_guard<std::mutex> lock(m.mu);
-        m.interrupted = m.env_steps.load() < cfg.total_steps;
+        m.interrupted = true;  // until the workers are in: the rollouts under way may finish the budget
         m.stop = true;
       }
       if (std::chrono::steady_clock::now() >= next) {
@@ -499,6 +505,7 @@ TrainCounters A3CTrainer::train(const EnvBatchFactory& make_envs) {
   for (auto& t : threads) t.join();
   workers_done = true;
   reporter.join();
+  m.interrupted = m.interrupted && m.env_steps.load() < cfg.total_steps;
   if (m.failure) {
     // Each update landed whole with its counters, under the lock: keep what was learned before
     // the error (up to a segment's updates per worker), as an interrupt does, then report it.
