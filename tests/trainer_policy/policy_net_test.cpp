@@ -48,6 +48,23 @@ TEST(PolicyNet, ConvBaselineFlattensTo8704AtThePapersFrameSize) {
   EXPECT_EQ(out.logits.sizes(), (std::vector<int64_t>{1, 3}));
 }
 
+// A step past the time embedding's rows (a scenario edited to longer episodes) is an error, not
+// the last row again.
+TEST(PolicyNet, ConvStepPastTheTimeEmbeddingIsRefused) {
+  auto net = make_policy(config("conv"));
+  auto ins = net->embed_instructions(torch::tensor({{1, 2}}, torch::kInt64), torch::tensor({2}, torch::kInt64));
+  auto frames = torch::rand({1, 3, 168, 300});
+  EXPECT_NO_THROW(net->step(frames, ins, torch::tensor({30}, torch::kInt64), net->initial_state(1)));
+  try {
+    net->step(frames, ins, torch::tensor({31}, torch::kInt64), net->initial_state(1));
+    FAIL() << "step 31 of a 30-step embedding was taken";
+  } catch (const std::out_of_range& e) {
+    EXPECT_NE(std::string(e.what()).find("step 31 is past its time embedding (episodes of 30 steps)"),
+              std::string::npos)
+        << e.what();
+  }
+}
+
 // bf16 conv layers: same parameters (float32), outputs and gradients close to the fp32 network's.
 TEST(PolicyNet, Bf16ConvStackTracksFloat32) {
   torch::manual_seed(3);

@@ -10,6 +10,8 @@
 #include <sstream>
 #include <string>
 
+#include "langground/embedded_server.h"
+#include "tests/integration/test_domain.h"
 #include "tests/trainer/embedded_client.h"
 #include "tests/trainer/test_dirs.h"
 #include "tests/trainer/tiny_model.h"
@@ -194,6 +196,39 @@ TEST(TrainPolicySdk, TrainsResumesAndEvaluatesThroughTheSdk) {
   } catch (const std::invalid_argument& err) {
     EXPECT_NE(std::string(err.what()).find("validation"), std::string::npos) << err.what();
   }
+
+  // The conv policy's time embedding is sized to the scenario's episodes: the benchmark's 30
+  // steps, 40 on a scenario edited to run longer, where the 30-step policy is not evaluated. The
+  // edit needs a server that takes them (the trainer's embedded one serves its scenarios read-only).
+  EXPECT_EQ(read_json(o.out_dir + "/config.json").at("policy").at("max_steps"), 30);
+  EmbeddedServerOptions so;
+  so.domain = ::langground::testing::private_domain();
+  so.workers = 2;
+  so.allow_edit = true;
+  EmbeddedServer editable(so);
+  ClientOptions co;
+  co.domain = so.domain;
+  Client editor(co);
+  editor.wait_for_servers(1, std::chrono::seconds(20));
+  editor.create_scenario("long-episodes");
+  editor.set_scenario("long-episodes", {{"episode.max_steps", "40"}});
+  e.split = "train";
+  e.scenario = "long-episodes";
+  e.out.clear();
+  try {
+    evaluate_policy(editor, e);
+    ADD_FAILURE() << "a 30-step policy was evaluated on 40-step episodes";
+  } catch (const std::invalid_argument& err) {
+    EXPECT_NE(std::string(err.what()).find("time embedding for episodes of 30 steps; the scenario 'long-episodes' runs 40"),
+              std::string::npos)
+        << err.what();
+  }
+  TrainPolicyOptions longer = o;
+  longer.out_dir = tmp.path + "/conv-long";
+  longer.scenario = "long-episodes";
+  longer.total_steps = 80;
+  ASSERT_TRUE(train_policy(editor, longer));
+  EXPECT_EQ(read_json(longer.out_dir + "/config.json").at("policy").at("max_steps"), 40);
 }
 
 // eval reads a latent policy's frames through the encoder checkpoint it names; one of another

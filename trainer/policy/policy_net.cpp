@@ -161,7 +161,13 @@ class ConvGatedPolicy : public PolicyNet {
     x = torch::relu(fuse(x.flatten(1)));
     auto hc = lstm_->forward(x, std::make_tuple(s.h, s.c));
     auto h = std::get<0>(hc);
-    auto t = time_->forward(time_index.clamp(0, config_.max_steps));
+    // Past the last row a step would silently share it: a scenario edited to longer episodes than
+    // the policy was made for.
+    const int64_t last = time_index.numel() ? time_index.max().item<int64_t>() : 0;
+    if (last > config_.max_steps)
+      throw std::out_of_range("conv policy: step " + std::to_string(last) + " is past its time embedding (episodes of " +
+                              std::to_string(config_.max_steps) + " steps); was the scenario's episode.max_steps raised?");
+    auto t = time_->forward(time_index.clamp_min(0));
     auto ht = torch::cat({h, t}, 1);
     return {heads_.actor->forward(ht), heads_.critic->forward(ht).squeeze(1), {h, std::get<1>(hc)}};
   }

@@ -23,6 +23,8 @@ class SdkEnvBatch : public EnvBatch {
   const std::vector<StepResult>& step(const std::vector<int>& actions) override {
     return envs_.step(actions);
   }
+  // The scenario's step limit (all envs of a batch run one scenario).
+  int max_steps() const { return envs_.env(0).spec().max_steps; }
 
  private:
   VectorEnv envs_;

@@ -139,6 +139,11 @@ bool train_policy(Client& client, const TrainPolicyOptions& o) {
     height = static_cast<int>(encoder->config().height);
     bundle.encoder_checkpoint = o.encoder_checkpoint;
   }
+  // The conv policy's time embedding has a row per step of the scenario's episodes (30 in the
+  // benchmark; an edited scenario may run longer), read from an env of it.
+  pc.max_steps = client.make_env(env_options(o.scenario, o.difficulty, "train", width, height, o.seed, o.living_reward))
+                     .spec()
+                     .max_steps;
   torch::manual_seed(o.seed);  // LibTorch's initialisers draw from its default generator: --seed sets them
   bundle.net = make_policy(pc);
   int64_t init_steps = 0;
@@ -246,6 +251,10 @@ EvalResult evaluate_policy(Client& client, const EvalOptions& o) {
   // place the correct object in the same slots episode by episode.
   const uint64_t seed = o.split == "test" ? o.seed ^ 0x9E3779B97F4A7C15ull : o.seed;
   SdkEnvBatch envs(client, o.envs, env_options(o.scenario, o.difficulty, o.split, width, height, seed, 0.0));
+  if (bundle.net && !bundle.net->config().uses_latent() && envs.max_steps() > bundle.net->config().max_steps)
+    throw std::invalid_argument("policy " + o.policy + " has a time embedding for episodes of " +
+                                std::to_string(bundle.net->config().max_steps) + " steps; the scenario '" + o.scenario +
+                                "' runs " + std::to_string(envs.max_steps()));
   std::unique_ptr<VideoRecorder> videos;
   StepRecorder record;
   if (o.videos > 0) {
