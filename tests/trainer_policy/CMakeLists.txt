@@ -7,6 +7,7 @@ if(TARGET langground_policy_core)
     train_log_test.cpp
     report_test.cpp
     run_record_test.cpp
+    scripted_agent_test.cpp
   )
   target_link_libraries(policy_core_tests PRIVATE langground_policy_core nlohmann_json::nlohmann_json GTest::gtest_main)
   gtest_discover_tests(policy_core_tests DISCOVERY_TIMEOUT 60)

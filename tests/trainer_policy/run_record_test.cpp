@@ -90,6 +90,14 @@ TEST(RunRecord, ReadsWhatTrainPolicyWritesAndOlderRecords) {
   } catch (const std::runtime_error& e) {
     EXPECT_NE(std::string(e.what()).find(tmp.path + "/run.json"), std::string::npos) << e.what();
   }
+  // A negative seed is not read as a huge one.
+  write(tmp.path + "/run.json", R"({"label": "x", "seed": -1})");
+  try {
+    read_run_record(tmp.path + "/run.json");
+    ADD_FAILURE() << "a negative seed was read";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("its \"seed\" is -1, not an unsigned integer"), std::string::npos) << e.what();
+  }
 }
 
 TEST(RunRecord, AResumeKeepsTheTaskAndTheLatent) {

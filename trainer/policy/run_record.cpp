@@ -39,6 +39,10 @@ std::optional<RunRecord> read_run_record(const std::string& run_json) {
     r.difficulty = j.value("difficulty", "");
     r.scenario = j.value("scenario", "");
     r.scenario_file = j.value("scenario_file", "");
+    // nlohmann would read -1 as 2^64 - 1, a seed no run had.
+    if (j.contains("seed") && !j.at("seed").is_number_unsigned())
+      throw std::runtime_error("'" + run_json + "' is not a train-policy run record: its \"seed\" is " +
+                               j.at("seed").dump() + ", not an unsigned integer (fix or remove it to resume this run)");
     r.seed = j.value("seed", uint64_t{0});
     r.living_reward = j.value("living_reward", 0.0);
     return r;

@@ -6,7 +6,8 @@ namespace langground::trainer {
 
 double relative_bearing_deg(const GroundTruth& t, const ObjectTruth& o) {
   const double bearing = std::atan2(o.y - t.agent_y, o.x - t.agent_x) * 180.0 / M_PI;
-  return std::remainder(bearing - t.agent_angle_deg, 360.0);
+  const double relative = std::remainder(bearing - t.agent_angle_deg, 360.0);  // [-180, 180]
+  return relative == -180.0 ? 180.0 : relative;  // straight behind counts as left, as promised
 }
 
 int correct_slot_left_to_right(const GroundTruth& t) {
