@@ -183,7 +183,9 @@ bool train_policy(Client& client, const TrainPolicyOptions& o) {
                           {"steps_per_second", c.env_steps / std::max(1e-9, c.wall_seconds)}};
     sim::write_file_atomically(o.out_dir + "/run.json", run.dump(1) + "\n");
   };
-  if (!std::filesystem::exists(o.out_dir + "/run.json")) write_run_json(TrainCounters{});
+  // A fresh run writes its record; a resume keeps the one it was checked against until it ends.
+  if (!std::filesystem::exists(o.out_dir + "/policy.pt") || !std::filesystem::exists(o.out_dir + "/run.json"))
+    write_run_json(TrainCounters{});
   A3CTrainer trainer(cfg, bundle, encoder);
   auto factory = [&](int w) -> std::unique_ptr<EnvBatch> {
     const uint64_t seed = o.seed * 1000003ull + static_cast<uint64_t>(w) * cfg.envs_per_worker;
