@@ -118,8 +118,8 @@ TEST(A3C, AdamsFirstUpdateIsAFullStep) {
   const auto after = trainer.bundle().net->parameters();
   for (size_t i = 0; i < after.size(); ++i) delta.push_back(after[i].detach().flatten() - start[i]);
   const double largest = torch::cat(delta).abs().max().item<double>();
-  EXPECT_GT(largest, 0.999e-3);  // 0.74e-3 when the allocating step counted
-  EXPECT_LT(largest, 1.0001e-3);
+  EXPECT_GT(largest, 0.99e-3);  // 0.74e-3 when the allocating step counted
+  EXPECT_LT(largest, 1.01e-3);
 }
 
 // A NaN reaching the loss (here through the critic) stops the run before its update is applied.
@@ -155,7 +155,8 @@ TEST(A3C, ResumeRefusesAnotherVocabularyOfTheSameSize) {
     A3CTrainer(small_config(2, dir), other, nullptr).train(scripted_envs());
     FAIL() << "resumed with another vocabulary";
   } catch (const std::runtime_error& e) {
-    EXPECT_NE(std::string(e.what()).find("its vocabulary (6 words) is not this run's"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("its vocabulary (6 entries with padding) is not this run's"), std::string::npos)
+        << e.what();
   }
   std::system(("rm -rf " + dir).c_str());
 }

@@ -229,6 +229,13 @@ TEST(TrainPolicySdk, TrainsResumesAndEvaluatesThroughTheSdk) {
   longer.total_steps = 80;
   ASSERT_TRUE(train_policy(editor, longer));
   EXPECT_EQ(read_json(longer.out_dir + "/config.json").at("policy").at("max_steps"), 40);
+  // Started from it on the benchmark's 30-step episodes, a run keeps the 40 rows (10 unused).
+  TrainPolicyOptions warm = o;
+  warm.out_dir = tmp.path + "/conv-warm";
+  warm.init_policy = longer.out_dir + "/policy.pt";
+  warm.total_steps = 80;
+  ASSERT_TRUE(train_policy(*client, warm));
+  EXPECT_EQ(read_json(warm.out_dir + "/config.json").at("policy").at("max_steps"), 40);
 }
 
 // eval reads a latent policy's frames through the encoder checkpoint it names; one of another

@@ -159,11 +159,13 @@ struct A3CTrainer::Impl {
 
   ActorCriticWeights loss_weights() const { return {cfg.entropy_coef, cfg.value_coef, cfg.ratio_clip}; }
 
-  // Two encoder paths name the same latent when they are equal or their files' bytes are (the
-  // checkpoint records the path as given, relative to where training ran).
+  // Whether two encoder paths may name the same latent: equal, or files with the same bytes. The
+  // checkpoint records the path as given, relative to where training ran, so one that cannot be
+  // opened from here is left to train-policy's check of run.json's fingerprint.
   static bool same_encoder(const std::string& a, const std::string& b) {
     if (a == b) return true;
-    if (a.empty() || b.empty() || !std::filesystem::exists(a) || !std::filesystem::exists(b)) return false;
+    if (a.empty() || b.empty()) return false;
+    if (!std::filesystem::exists(a) || !std::filesystem::exists(b)) return true;
     return file_fingerprint(a) == file_fingerprint(b);
   }
 
@@ -178,12 +180,12 @@ struct A3CTrainer::Impl {
     if (prev.bundle.vocab.words() != bundle.vocab.words())
       throw std::runtime_error("cannot resume from '" + path("policy.pt") + "': its vocabulary (" +
                                std::to_string(prev.bundle.vocab.size()) +
-                               " words) is not this run's; another instruction set needs a new --out "
+                               " entries with padding) is not this run's; another instruction set needs a new --out "
                                "(with --init-policy to start from these weights)");
     if (!same_encoder(prev.bundle.encoder_checkpoint, bundle.encoder_checkpoint))
       throw std::runtime_error("cannot resume from '" + path("policy.pt") + "': it learned from the encoder '" +
                                prev.bundle.encoder_checkpoint + "', this run reads '" + bundle.encoder_checkpoint +
-                               "'; another latent needs a new --out (with --init-policy)");
+                               "', another file; another latent needs a new --out (with --init-policy)");
     copy_parameters(*bundle.net, *prev.bundle.net);
     bundle.counters = prev.bundle.counters;
     // The archive brings its learning rate back; this run's --lr wins (a lower rate to finish a

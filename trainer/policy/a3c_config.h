@@ -47,7 +47,8 @@ struct A3CConfig {
   bool quiet = false;
   // When it turns true (train-policy's SIGINT / SIGTERM handler), every worker stops after its
   // current update and the run checkpoints, so no finished update is lost. Rerunning resumes from
-  // there; the resume is exact only from a segment boundary (envs restart at a reseed).
+  // there; the resume is exact only from a segment boundary (from inside a segment the envs go on
+  // with fresh streams, not the ones the interrupted run would have drawn).
   const std::atomic<bool>* interrupt = nullptr;
   void validate() const;  // throws std::invalid_argument naming the field and value
   std::string to_json() const;  // every setting but the interrupt flag, as a JSON object

@@ -139,11 +139,23 @@ bool train_policy(Client& client, const TrainPolicyOptions& o) {
     height = static_cast<int>(encoder->config().height);
     bundle.encoder_checkpoint = o.encoder_checkpoint;
   }
-  // The conv policy's time embedding has a row per step of the scenario's episodes (30 in the
-  // benchmark; an edited scenario may run longer), read from an env of it.
-  pc.max_steps = client.make_env(env_options(o.scenario, o.difficulty, "train", width, height, o.seed, o.living_reward))
-                     .spec()
-                     .max_steps;
+  if (!pc.uses_latent()) {
+    // The conv policy's time embedding has a row per step of the scenario's episodes (30 in the
+    // benchmark; an edited scenario may run longer), read from an env of it. A checkpoint this run
+    // resumes or starts from keeps its own when that covers the scenario's (rows past the limit go
+    // unused); one that does not is refused when it is loaded.
+    const int64_t scenario_steps =
+        client.make_env(env_options(o.scenario, o.difficulty, "train", width, height, o.seed, o.living_reward))
+            .spec()
+            .max_steps;
+    pc.max_steps = scenario_steps;
+    for (const std::string& from : {o.out_dir + "/policy.pt", o.init_policy})
+      if (!from.empty() && std::filesystem::exists(from)) {
+        const int64_t theirs = load_policy_checkpoint(from).net->config().max_steps;
+        if (theirs >= scenario_steps) pc.max_steps = theirs;
+        break;
+      }
+  }
   torch::manual_seed(o.seed);  // LibTorch's initialisers draw from its default generator: --seed sets them
   bundle.net = make_policy(pc);
   int64_t init_steps = 0;
@@ -183,9 +195,9 @@ bool train_policy(Client& client, const TrainPolicyOptions& o) {
                           {"steps_per_second", c.env_steps / std::max(1e-9, c.wall_seconds)}};
     sim::write_file_atomically(o.out_dir + "/run.json", run.dump(1) + "\n");
   };
-  // A fresh run writes its record; a resume keeps the one it was checked against until it ends.
-  if (!std::filesystem::exists(o.out_dir + "/policy.pt") || !std::filesystem::exists(o.out_dir + "/run.json"))
-    write_run_json(TrainCounters{});
+  // A fresh run writes its record; a resume keeps the one it was checked against (or, from a run
+  // killed before it wrote one, gets one when it ends, after the trainer's own resume checks).
+  if (!std::filesystem::exists(o.out_dir + "/policy.pt")) write_run_json(TrainCounters{});
   A3CTrainer trainer(cfg, bundle, encoder);
   auto factory = [&](int w) -> std::unique_ptr<EnvBatch> {
     const uint64_t seed = o.seed * 1000003ull + static_cast<uint64_t>(w) * cfg.envs_per_worker;
