@@ -18,7 +18,7 @@ int cmd_eval(int argc, char** argv) {
       .flag("episodes", "N", "episodes (>= 500 for a reported number)", "500")
       .flag("envs", "N", "envs stepped together", "16")
       .flag("seed", "S", "evaluation seed (layouts unseen in training); env i runs seed + i, so replicate evaluations need seeds --envs apart", "1000003")
-      .flag("videos", "N", "write the first N episodes of env 0 as videos", "0")
+      .flag("videos", "N", "write the first N episodes of env 0 as videos (at most --episodes / --envs, rounded up)", "0")
       .flag("video-dir", "DIR", "where videos go (default: beside the policy)", "")
       .flag("out", "FILE", "result JSON (default: RUN/eval-<difficulty>-<mt|zsl>.json)", "")
       .flag("scenario", "NAME", "server scenario", "benchmark");
