@@ -80,6 +80,30 @@ TEST(A3C, TrainingStepsImproveATinyPolicyOnAScriptedTask) {
   EXPECT_GT(after, 0.9) << "before " << before;
 }
 
+// Three-step episodes (each action counts, the reward comes at the last step) that straddle the
+// 4-step rollouts: learnable only if the returns carry the reward back to the earlier steps, stop
+// at episode ends, and bootstrap where an episode runs past a rollout.
+TEST(A3C, DelayedRewardsAcrossRolloutBoundariesAreLearned) {
+  auto three_step = [](int) { return std::make_unique<testing::ScriptedEnvBatch>(8, kFrame, 3); };
+  PolicyBundle b = fresh_bundle(1);
+  auto accuracy = [](PolicyBundle& p) {
+    testing::ScriptedEnvBatch envs(8, kFrame, 3);
+    auto policy = greedy_policy(*p.net, p.vocab, nullptr, envs.size());
+    return run_episodes(envs, 240, 99, policy).accuracy;
+  };
+  const double before = accuracy(b);
+  A3CConfig cfg = small_config(240, "");
+  cfg.segment_updates = 240;  // no reseed cutting episodes short
+  cfg.lr = 3e-3;
+  A3CTrainer trainer(cfg, b, nullptr);
+  TrainCounters c = trainer.train(three_step);
+  EXPECT_EQ(c.episodes, 240 * 4 * 8 / 3);  // 7,680 steps of 3-step episodes
+  PolicyBundle trained = trainer.bundle();
+  const double after = accuracy(trained);
+  EXPECT_LT(before, 0.2);  // all three right by chance: 1 / 27
+  EXPECT_GT(after, 0.8) << "before " << before;
+}
+
 // SGD holds no state, so nothing else would notice if its steps went nowhere or were scaled:
 // one update moves each weight by -lr x its clipped gradient, so twice the rate moves it twice as far.
 TEST(A3C, SgdUpdateMovesTheWeightsInProportionToTheRate) {

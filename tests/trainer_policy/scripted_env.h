@@ -1,6 +1,9 @@
-// A tiny scripted EnvBatch for policy tests: one-step episodes whose correct action is named by
-// the instruction ("turn left" -> 0, "turn right" -> 1, "go forward" -> 2). Frames are noise:
-// only the instruction, through the gated attention, tells the actions apart.
+// A tiny scripted EnvBatch for policy tests: episodes whose correct action is named by the
+// instruction ("turn left" -> 0, "turn right" -> 1, "go forward" -> 2). Frames are noise: only the
+// instruction, through the gated attention, tells the actions apart. One-step episodes by
+// default; with `episode_steps` L > 1 every step's action counts but the reward (the fraction of
+// correct actions, a success when all are) comes only at the last step, 0 before, so the credit
+// has to travel back through the returns.
 #pragma once
 
 #include <chrono>
@@ -18,7 +21,8 @@ class ScriptedEnvBatch : public EnvBatch {
     static const std::vector<std::string> k{"turn left", "turn right", "go forward"};
     return k;
   }
-  ScriptedEnvBatch(size_t n, int size) : n_(n), size_(size), results_(n), correct_(n) {}
+  ScriptedEnvBatch(size_t n, int size, int episode_steps = 1)
+      : n_(n), size_(size), episode_steps_(episode_steps), results_(n), correct_(n), correct_so_far_(n) {}
   size_t size() const override { return n_; }
   const std::vector<StepResult>& reset(uint64_t seed) override {
     rng_.seed(seed);
@@ -28,9 +32,19 @@ class ScriptedEnvBatch : public EnvBatch {
   const std::vector<StepResult>& step(const std::vector<int>& actions) override {
     if (delay_.count() > 0) std::this_thread::sleep_for(delay_);
     for (size_t e = 0; e < n_; ++e) {
-      const bool ok = actions[e] == correct_[e];
+      const int t = results_[e].observation.step;
+      correct_so_far_[e] = (t == 0 ? 0 : correct_so_far_[e]) + (actions[e] == correct_[e]);
+      if (t + 1 < episode_steps_) {  // the same frame and instruction, one step on, no reward yet
+        results_[e].observation.step = t + 1;
+        results_[e].reward = 0.0;
+        results_[e].terminated = false;  // the result still holds the last episode's end
+        results_[e].info.success = false;
+        continue;
+      }
+      const bool ok = correct_so_far_[e] == episode_steps_;
+      const double reward = episode_steps_ == 1 ? (ok ? 1.0 : -0.2) : double(correct_so_far_[e]) / episode_steps_;
       new_episode(e, results_[e]);
-      results_[e].reward = ok ? 1.0 : -0.2;
+      results_[e].reward = reward;
       results_[e].terminated = true;
       results_[e].info.success = ok;
     }
@@ -53,9 +67,11 @@ class ScriptedEnvBatch : public EnvBatch {
   }
   size_t n_;
   int size_;
+  int episode_steps_;
   std::mt19937_64 rng_;
   std::vector<StepResult> results_;
   std::vector<int> correct_;
+  std::vector<int> correct_so_far_;
   long steps_ = 0;
   std::chrono::microseconds delay_{0};
 };
