@@ -223,19 +223,28 @@ TEST(TrainPolicySdk, TrainsResumesAndEvaluatesThroughTheSdk) {
               std::string::npos)
         << err.what();
   }
+  // A second server whose own edit of the scenario runs 50 steps: the workers' envs spread over
+  // both, so the embedding covers the longer. It has the less room, so the server an env goes to
+  // by default (the one with the most) is the 40-step one.
+  EmbeddedServerOptions smaller = so;
+  smaller.max_envs = 16;
+  EmbeddedServer other(smaller);
+  editor.wait_for_servers(2, std::chrono::seconds(20));
+  editor.create_scenario("long-episodes", "benchmark", other.id());
+  editor.set_scenario("long-episodes", {{"episode.max_steps", "50"}}, other.id());
   TrainPolicyOptions longer = o;
   longer.out_dir = tmp.path + "/conv-long";
   longer.scenario = "long-episodes";
   longer.total_steps = 80;
   ASSERT_TRUE(train_policy(editor, longer));
-  EXPECT_EQ(read_json(longer.out_dir + "/config.json").at("policy").at("max_steps"), 40);
-  // Started from it on the benchmark's 30-step episodes, a run keeps the 40 rows (10 unused).
+  EXPECT_EQ(read_json(longer.out_dir + "/config.json").at("policy").at("max_steps"), 50);
+  // Started from it on the benchmark's 30-step episodes, a run keeps the 50 rows (20 unused).
   TrainPolicyOptions warm = o;
   warm.out_dir = tmp.path + "/conv-warm";
   warm.init_policy = longer.out_dir + "/policy.pt";
   warm.total_steps = 80;
   ASSERT_TRUE(train_policy(*client, warm));
-  EXPECT_EQ(read_json(warm.out_dir + "/config.json").at("policy").at("max_steps"), 40);
+  EXPECT_EQ(read_json(warm.out_dir + "/config.json").at("policy").at("max_steps"), 50);
 }
 
 // eval reads a latent policy's frames through the encoder checkpoint it names; one of another

@@ -1,5 +1,7 @@
 #include "trainer/policy/sdk_env_batch.h"
 
+#include <algorithm>
+
 namespace langground::trainer {
 
 EnvOptions env_options(const std::string& scenario, const std::string& difficulty, const std::string& split,
@@ -15,7 +17,28 @@ EnvOptions env_options(const std::string& scenario, const std::string& difficult
   return e;
 }
 
+int scenario_max_steps(Client& client, const EnvOptions& base) {
+  int longest = 0;
+  for (const ServerInfo& server : client.servers()) {
+    EnvOptions one = base;
+    one.server_id = server.id;
+    try {
+      longest = std::max(longest, client.make_env(one).spec().max_steps);
+    } catch (const ServerError& e) {
+      if (e.code() != ErrorCode::kCapacity) throw;
+    }
+  }
+  // None known or none with room: the server make_env picks, which names the problem if it fails.
+  return longest > 0 ? longest : client.make_env(base).spec().max_steps;
+}
+
 SdkEnvBatch::SdkEnvBatch(Client& client, int count, const EnvOptions& base)
     : envs_(VectorEnv::make(client, count, base, /*autoreset=*/true)) {}
+
+int SdkEnvBatch::max_steps() const {
+  int longest = 0;
+  for (size_t i = 0; i < envs_.size(); ++i) longest = std::max(longest, envs_.env(i).spec().max_steps);
+  return longest;
+}
 
 }  // namespace langground::trainer

@@ -14,6 +14,11 @@ namespace langground::trainer {
 EnvOptions env_options(const std::string& scenario, const std::string& difficulty, const std::string& split,
                        int width, int height, uint64_t seed, double living_reward);
 
+// The longest step limit `base`'s scenario has on any server a run may place its envs on: each
+// known server is asked through one env of it (a server that is full is skipped, since no env of
+// the run lands there either). Throws the SDK's error when no server can take an env.
+int scenario_max_steps(Client& client, const EnvOptions& base);
+
 class SdkEnvBatch : public EnvBatch {
  public:
   // `count` envs like `base` (env i seeded base.seed + i), auto-reset on.
@@ -23,8 +28,8 @@ class SdkEnvBatch : public EnvBatch {
   const std::vector<StepResult>& step(const std::vector<int>& actions) override {
     return envs_.step(actions);
   }
-  // The scenario's step limit (all envs of a batch run one scenario).
-  int max_steps() const { return envs_.env(0).spec().max_steps; }
+  // The longest step limit among the envs (servers may each hold their own edit of the scenario).
+  int max_steps() const;
 
  private:
   VectorEnv envs_;

@@ -141,13 +141,11 @@ bool train_policy(Client& client, const TrainPolicyOptions& o) {
   }
   if (!pc.uses_latent()) {
     // The conv policy's time embedding has a row per step of the scenario's episodes (30 in the
-    // benchmark; an edited scenario may run longer), read from an env of it. A checkpoint this run
-    // resumes or starts from keeps its own when that covers the scenario's (rows past the limit go
-    // unused); one that does not is refused when it is loaded.
-    const int64_t scenario_steps =
-        client.make_env(env_options(o.scenario, o.difficulty, "train", width, height, o.seed, o.living_reward))
-            .spec()
-            .max_steps;
+    // benchmark; an edited scenario may run longer), the longest on any server the workers' envs
+    // may land on. A checkpoint this run resumes or starts from keeps its own when that covers the
+    // scenario's (rows past the limit go unused); one that does not is refused when it is loaded.
+    const int64_t scenario_steps = scenario_max_steps(
+        client, env_options(o.scenario, o.difficulty, "train", width, height, o.seed, o.living_reward));
     pc.max_steps = scenario_steps;
     for (const std::string& from : {o.out_dir + "/policy.pt", o.init_policy})
       if (!from.empty() && std::filesystem::exists(from)) {
