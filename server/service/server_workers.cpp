@@ -205,10 +205,25 @@ void Server::Impl::reset_env(EnvSession& s, const wire::EnvCommand* c) {
       s.env.set_scenario_at_reset(s.drawn_scenario);
     }
   }
-  if (c && c->has_seed())
-    s.env.reset(c->seed());
-  else
-    s.env.reset();
+  auto start = [&] {
+    if (c && c->has_seed())
+      s.env.reset(c->seed());
+    else
+      s.env.reset();
+  };
+  try {
+    start();
+  } catch (const std::exception& e) {
+    if (!renderer) throw;  // the env's own version failed: the request's error
+    // The new version validated but cannot lay out this episode (a Poisson region too tight for
+    // its spacing): the env, left as it was, stays on the version it draws, as for art above.
+    log_line(env_text(s.id) + " keeps scenario '" + next->name + "' version " +
+             std::to_string(s.drawn_scenario->version) + ": cannot lay out version " +
+             std::to_string(next->version) + ": " + e.what());
+    renderer.reset();
+    s.env.set_scenario_at_reset(s.drawn_scenario);
+    start();
+  }
   ++s.episodes;
   if (renderer) {
     s.renderer = std::move(renderer);
@@ -232,16 +247,25 @@ void Server::Impl::do_create(Worker& w, Task& t) {
     return fail(wire::ERROR_SCENARIO_INVALID, "create env: scenario '" + job.scenario->name +
                                                   "' cannot be drawn: " + e.what());
   }
+  std::unique_ptr<render::Renderer> renderer;
   try {
-    auto renderer = render::make_renderer(job.backend, assets, job.scenario, job.width, job.height);
+    renderer = render::make_renderer(job.backend, assets, job.scenario, job.width, job.height);
+  } catch (const std::invalid_argument& e) {
+    return fail(wire::ERROR_INVALID_ARGUMENT, std::string("create env: ") + e.what());
+  } catch (const std::exception& e) {
+    return fail(wire::ERROR_BACKEND_UNAVAILABLE, std::string("create env: render backend '") +
+                                                     job.backend_name + "' unavailable: " + e.what());
+  }
+  try {  // the env lays out its first episode
     sessions_[slot] = std::make_unique<EnvSession>(t.env_id, t.client_id, job.scenario, job.config,
                                                    std::move(renderer));
     sessions_[slot]->scenario_generation = job.generation;
   } catch (const std::invalid_argument& e) {
     return fail(wire::ERROR_INVALID_ARGUMENT, std::string("create env: ") + e.what());
   } catch (const std::exception& e) {
-    return fail(wire::ERROR_BACKEND_UNAVAILABLE, std::string("create env: render backend '") +
-                                                     job.backend_name + "' unavailable: " + e.what());
+    return fail(wire::ERROR_SCENARIO_INVALID, "create env: scenario '" + job.scenario->name + "' version " +
+                                                  std::to_string(job.scenario->version) +
+                                                  " cannot lay out an episode: " + e.what());
   }
   if (!clients_.attach_env(t.client_id, t.env_id))
     return fail(wire::ERROR_NOT_CONNECTED, not_connected_text(t.client_id));

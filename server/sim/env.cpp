@@ -51,10 +51,47 @@ const Instruction& Env::instruction() const {
   return scenario_->instructions(config_.split)[state_.instruction_index];
 }
 
+// What a reset changes before the episode is laid out. A layout that throws (a Poisson region
+// an edited version cannot fill) puts these back, and the episode state is written only after the
+// last draw that can throw, so a failed reset leaves the env as it was.
+struct Env::ResetRollback {
+  template <class Fn>
+  static void run(Env& env, Fn&& start) {
+    ResetRollback before(env);
+    try {
+      start();
+    } catch (...) {
+      before.restore();
+      throw;
+    }
+  }
+  explicit ResetRollback(Env& env)
+      : env(env), scenario(env.scenario_), pending(env.pending_scenario_), rng(env.rng_),
+        seed(env.config_.seed), living_reward(env.living_reward_) {}
+  void restore() {
+    env.scenario_ = std::move(scenario);
+    env.pending_scenario_ = std::move(pending);
+    env.rng_ = rng;
+    env.config_.seed = seed;
+    env.living_reward_ = living_reward;
+  }
+  Env& env;
+  std::shared_ptr<const Scenario> scenario, pending;
+  std::mt19937_64 rng;
+  uint64_t seed;
+  double living_reward;
+};
+
 void Env::reset(uint64_t seed) {
-  rng_.seed(seed);
-  config_.seed = seed;
-  reset();
+  ResetRollback::run(*this, [&] {
+    rng_.seed(seed);
+    config_.seed = seed;
+    start_episode();
+  });
+}
+
+void Env::reset() {
+  ResetRollback::run(*this, [&] { start_episode(); });
 }
 
 void Env::set_scenario_at_reset(std::shared_ptr<const Scenario> scenario) {
@@ -72,7 +109,7 @@ void Env::adopt_pending_scenario() {
   living_reward_ = std::isnan(config_.living_reward) ? scenario_->rewards.living : config_.living_reward;
 }
 
-void Env::reset() {
+void Env::start_episode() {
   adopt_pending_scenario();
   const auto& list = scenario_->instructions(config_.split);
   const Layout& layout = scenario_->layout(config_.difficulty);
@@ -85,13 +122,14 @@ void Env::reset() {
   classes.reserve(layout.object_count);
   for (int k = 0, d = 0; k < layout.object_count; ++k)
     classes.push_back(k == correct_slot ? correct_class : distractors[d++]);
-  state_ = EpisodeState{};
-  state_.instruction_index = ins_index;
-  state_.correct_slot = correct_slot;
-  place_agent_and_objects(classes);
+  place_agent_and_objects(classes, ins_index, correct_slot);
 }
 
 void Env::reset_with_objects(const std::vector<int>& classes, int correct_slot, int instruction_index) {
+  ResetRollback::run(*this, [&] { start_episode_with(classes, correct_slot, instruction_index); });
+}
+
+void Env::start_episode_with(const std::vector<int>& classes, int correct_slot, int instruction_index) {
   adopt_pending_scenario();
   const Layout& layout = scenario_->layout(config_.difficulty);
   const auto& list = scenario_->instructions(config_.split);
@@ -106,10 +144,7 @@ void Env::reset_with_objects(const std::vector<int>& classes, int correct_slot, 
   if (instruction_index < 0 || instruction_index >= static_cast<int>(list.size()))
     throw std::invalid_argument("reset_with_objects: instruction index " + std::to_string(instruction_index) +
                                 " out of range [0, " + std::to_string(list.size()) + ")");
-  state_ = EpisodeState{};
-  state_.instruction_index = instruction_index;
-  state_.correct_slot = correct_slot;
-  place_agent_and_objects(classes);
+  place_agent_and_objects(classes, instruction_index, correct_slot);
 }
 
 std::vector<int> Env::draw_classes(const Instruction& ins, int correct_class) {
@@ -126,13 +161,17 @@ std::vector<int> Env::draw_classes(const Instruction& ins, int correct_class) {
   return candidates;
 }
 
-void Env::place_agent_and_objects(const std::vector<int>& classes) {
+void Env::place_agent_and_objects(const std::vector<int>& classes, int instruction_index, int correct_slot) {
   const Layout& layout = scenario_->layout(config_.difficulty);
   const int n = static_cast<int>(classes.size());
-  state_.objects.resize(n);
   const double heading = layout.agent_angles_deg[uniform_int(rng_, 0, static_cast<int64_t>(layout.agent_angles_deg.size()) - 1)];
+  std::vector<Point2> pts;
+  if (layout.poisson) pts = poisson_points(rng_, layout, n + 1);  // the last draw that can throw
+  state_ = EpisodeState{};
+  state_.instruction_index = instruction_index;
+  state_.correct_slot = correct_slot;
+  state_.objects.resize(n);
   if (layout.poisson) {
-    std::vector<Point2> pts = poisson_points(rng_, layout, n + 1);
     state_.agent.x = pts[0].x;
     state_.agent.y = pts[0].y;
     for (int k = 0; k < n; ++k) state_.objects[k] = {classes[k], pts[k + 1].x, pts[k + 1].y};

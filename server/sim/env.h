@@ -52,7 +52,9 @@ class Env {
  public:
   Env(std::shared_ptr<const Scenario> scenario, const EnvConfig& config);
 
-  // Start a new episode (drawn from the env's RNG stream).
+  // Start a new episode (drawn from the env's RNG stream). If it throws (a pending scenario
+  // version whose layout cannot be placed), the env is left as it was: same scenario, pending
+  // version, episode and RNG state.
   void reset();
   // Reseed the RNG, then reset: the episode is a pure function of (scenario, config, seed).
   void reset(uint64_t seed);
@@ -76,7 +78,10 @@ class Env {
   void reset_with_objects(const std::vector<int>& classes, int correct_slot, int instruction_index);
 
  private:
-  void place_agent_and_objects(const std::vector<int>& classes);
+  struct ResetRollback;
+  void start_episode();
+  void start_episode_with(const std::vector<int>& classes, int correct_slot, int instruction_index);
+  void place_agent_and_objects(const std::vector<int>& classes, int instruction_index, int correct_slot);
   std::vector<int> draw_classes(const Instruction& ins, int correct_class);
   void rebuild_solids();
 

@@ -1,5 +1,6 @@
 // JSON <-> Scenario. The file format is documented by server/sim/data/benchmark.json itself.
 #include <fstream>
+#include <limits>
 #include <nlohmann/json.hpp>
 #include <set>
 #include <sstream>
@@ -39,6 +40,12 @@ class Reader {
   int integer(const std::string& key) const {
     const json& v = at(key);
     if (!v.is_number_integer()) fail(path_ + "." + key, "expected an integer, got " + v.dump());
+    // get<int>() would wrap a larger value (4294967306 read as 10).
+    const bool fits = v.is_number_unsigned() ? v.get<uint64_t>() <= uint64_t(std::numeric_limits<int>::max())
+                                             : v.get<int64_t>() >= std::numeric_limits<int>::min() &&
+                                                   v.get<int64_t>() <= std::numeric_limits<int>::max();
+    if (!fits) fail(path_ + "." + key, v.dump() + " is out of range (at most " +
+                                       std::to_string(std::numeric_limits<int>::max()) + ")");
     return v.get<int>();
   }
   std::string string(const std::string& key) const {
@@ -182,7 +189,7 @@ Scenario decode_scenario_json(const std::string& text, const std::string& origin
   json root;
   try {
     root = json::parse(text);
-  } catch (const json::parse_error& e) {
+  } catch (const json::exception& e) {  // parse_error, or out_of_range for a number like 1e400
     throw std::runtime_error(origin + ": not valid JSON: " + e.what());
   }
   Scenario s;

@@ -7,6 +7,7 @@
 
 #include <cerrno>
 #include <cstring>
+#include <limits>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <sstream>
@@ -90,9 +91,11 @@ ScenarioStore::ScenarioStore(std::string dir) : dir_(std::move(dir)) {
       if (path_for(s.name) != path)
         throw std::runtime_error("file name does not match the scenario name '" + s.name + "'");
       const std::string name = s.name;  // (the right side of = is evaluated first in C++17)
+      last_version_[name] = s.version;
       scenarios_[name] = std::make_shared<const Scenario>(std::move(s));
     } catch (const std::exception& e) {
       load_errors_.push_back(path + ": " + e.what());
+      unloadable_[f.substr(0, f.size() - 5)] = e.what();
     }
   }
 }
@@ -126,11 +129,22 @@ void ScenarioStore::persist(const Scenario& s) const {
   if (!dir_.empty()) write_file_atomically(path_for(s.name), scenario_to_json(s) + "\n");
 }
 
+void ScenarioStore::check_free(const std::string& name) const {
+  if (auto bad = unloadable_.find(name); bad != unloadable_.end())
+    throw ScenarioExists("scenario '" + name + "': its file " + path_for(name) +
+                         " failed to load when the server started (" + bad->second +
+                         "); mend or remove the file and restart the server, or choose another name");
+}
+
 std::shared_ptr<const Scenario> ScenarioStore::commit(Scenario s) {
+  check_scenario_name(s.name);  // the name becomes a file name
+  if (s.version >= std::numeric_limits<int>::max())
+    throw std::invalid_argument("version = " + std::to_string(s.version) + ": no later version is left to assign");
   validate_scenario(s);
   persist(s);  // disk first: if it fails, memory is unchanged too
   auto ptr = std::make_shared<const Scenario>(std::move(s));
   scenarios_[ptr->name] = ptr;
+  last_version_[ptr->name] = ptr->version;
   return ptr;
 }
 
@@ -138,11 +152,13 @@ std::shared_ptr<const Scenario> ScenarioStore::create_copy(const std::string& na
   check_scenario_name(name);
   std::lock_guard<std::mutex> lock(mu_);
   if (scenarios_.count(name)) throw ScenarioExists("scenario '" + name + "' already exists");
+  check_free(name);
   auto it = scenarios_.find(from);
   if (it == scenarios_.end()) throw ScenarioNotFound("no scenario named '" + from + "' to copy from");
   Scenario s = *it->second;
   s.name = name;
-  s.version = 1;
+  auto last = last_version_.find(name);
+  s.version = last == last_version_.end() ? 1 : last->second + 1;
   if (s.description.empty() || from == kBuiltinName) s.description = "copy of " + from;
   return commit(std::move(s));
 }
@@ -157,8 +173,9 @@ std::shared_ptr<const Scenario> ScenarioStore::apply_json(const std::string& jso
   check_scenario_name(s.name);
   check_writable(s.name);
   std::lock_guard<std::mutex> lock(mu_);
-  auto it = scenarios_.find(s.name);
-  if (it != scenarios_.end()) s.version = std::max(s.version, it->second->version + 1);
+  check_free(s.name);
+  if (auto last = last_version_.find(s.name); last != last_version_.end())
+    s.version = std::max(s.version, last->second + 1);
   return commit(std::move(s));
 }
 
@@ -184,18 +201,20 @@ Scenario ScenarioStore::edited(const std::string& name,
   json doc = json::parse(scenario_to_json(*it->second));
   std::vector<std::string> problems;
   for (const auto& [key, value] : edits) {
-    if (key == "name" || key == "version") {
-      problems.push_back(key + ": cannot be set (create a copy to rename; versions are assigned)");
-      continue;
-    }
     try {
       json parsed;
       try {
         parsed = json::parse(value);
       } catch (const json::parse_error&) {
         parsed = value;  // a bare word: a string
+      } catch (const json::out_of_range&) {
+        throw std::invalid_argument(key + " = " + value + ": the number is out of range");
       }
       json& slot = resolve(doc, key);
+      // By where the key leads, not how it is spelt (".name", "name." and "" reach the root's).
+      if (&slot == &doc || &slot == &doc["name"] || &slot == &doc["version"])
+        throw std::invalid_argument("'" + key + "': " + (&slot == &doc ? "names the whole scenario" : "cannot be set") +
+                                    " (create a copy to rename; versions are assigned)");
       if (!slot.is_null() && slot.type() != parsed.type() && !(slot.is_number() && parsed.is_number()))
         throw std::invalid_argument(key + " = " + value + ": expected a " + slot.type_name() +
                                     ", got a " + parsed.type_name());

@@ -39,14 +39,16 @@ class ScenarioStore {
   static constexpr const char* kBuiltinName = "benchmark";
 
   // `dir` empty: in memory only. Otherwise every *.json file in it is loaded (created if absent);
-  // files that fail to load are reported in load_errors() and left untouched on disk.
+  // files that fail to load are reported in load_errors() and left untouched on disk (their names
+  // stay taken until the file is mended and the server restarted).
   explicit ScenarioStore(std::string dir = "");
 
   std::vector<ScenarioSummary> list() const;
   std::shared_ptr<const Scenario> get(const std::string& name) const;  // throws ScenarioNotFound
   std::string get_json(const std::string& name) const;
 
-  // A new scenario as a copy of `from` (version 1). Throws ScenarioExists / ScenarioNotFound.
+  // A new scenario as a copy of `from` (version 1, or past the last version of a deleted scenario
+  // of that name). Throws ScenarioExists / ScenarioNotFound.
   std::shared_ptr<const Scenario> create_copy(const std::string& name, const std::string& from);
   // Create or replace a scenario from a complete JSON document; its name is taken from the
   // document. Replacing bumps the version past the stored one.
@@ -74,10 +76,16 @@ class ScenarioStore {
   void persist(const Scenario& s) const;
   std::string path_for(const std::string& name) const;
   void check_writable(const std::string& name) const;
+  void check_free(const std::string& name) const;  // refuses a name whose file failed to load
 
   std::string dir_;
   mutable std::mutex mu_;
   std::map<std::string, std::shared_ptr<const Scenario>> scenarios_;
+  // Names whose file in dir_ failed to load: taken, so a create or apply cannot overwrite the file.
+  std::map<std::string, std::string> unloadable_;  // name -> its load error
+  // The last version each name had, kept past a delete: a name made again continues from it, so
+  // an env still on the deleted scenario does not take the new one for its next version.
+  std::map<std::string, int> last_version_;
   std::vector<std::string> load_errors_;
 };
 

@@ -69,6 +69,11 @@ void check_layout(Problems& p, const Scenario& s, const Layout& l, const std::st
     const double discs = (l.object_count + 1) * M_PI * l.min_spacing * l.min_spacing / 4;
     p.check(discs < 0.6 * area, f + ".poisson.min_spacing", l.min_spacing,
             "too large for " + std::to_string(l.object_count + 1) + " points in the region");
+    // The area bound is loose for a small region (its margin of spacing/2 is most of the area):
+    // the agent and one object already need the region's diagonal.
+    p.check(std::hypot(l.region_x1 - l.region_x0, l.region_y1 - l.region_y0) >= l.min_spacing,
+            f + ".poisson.min_spacing", l.min_spacing,
+            "longer than the region's diagonal, so not even two points fit");
     return;
   }
   p.check(static_cast<int>(l.slot_y.size()) >= l.object_count, f + ".slot_y (count)",

@@ -193,6 +193,38 @@ StepOutcome walk_into_middle(Env& env, int* steps) {
   return o;
 }
 
+// A version whose Hard region cannot hold its spacing (an edit the store would refuse; built here
+// directly) makes the reset throw and leaves the env as it was: its scenario, its episode and its
+// RNG stream, so the episode after it is the one it would have been.
+TEST(Episode, AResetThatCannotLayOutLeavesTheEnvAsItWas) {
+  auto cramped = std::make_shared<Scenario>(benchmark_scenario());
+  cramped->version = 2;
+  Layout& hard = cramped->hard;
+  hard.region_x1 = hard.region_x0 + 10;
+  hard.region_y1 = hard.region_y0 + 10;
+  Env env = make_env(Difficulty::kHard, Split::kTrain, 21);
+  Env untouched = make_env(Difficulty::kHard, Split::kTrain, 21);
+  env.step(kTurnLeft);
+  const EpisodeState before = env.state();
+  env.set_scenario_at_reset(cramped);
+  EXPECT_THROW(env.reset(), std::runtime_error);
+  EXPECT_THROW(env.reset(77), std::runtime_error);
+  EXPECT_EQ(env.scenario_ptr(), benchmark());
+  EXPECT_EQ(env.config().seed, 21u);
+  EXPECT_EQ(env.state().step, before.step);
+  EXPECT_EQ(env.state().agent.angle, before.agent.angle);
+  ASSERT_EQ(env.state().objects.size(), before.objects.size());
+  for (size_t k = 0; k < before.objects.size(); ++k) EXPECT_EQ(env.state().objects[k].x, before.objects[k].x);
+  env.set_scenario_at_reset(benchmark());  // back onto the version it has
+  env.reset();
+  untouched.reset();
+  EXPECT_EQ(env.state().correct_slot, untouched.state().correct_slot);
+  for (size_t k = 0; k < untouched.state().objects.size(); ++k) {
+    EXPECT_EQ(env.state().objects[k].x, untouched.state().objects[k].x);
+    EXPECT_EQ(env.state().objects[k].y, untouched.state().objects[k].y);
+  }
+}
+
 TEST(Episode, ReachingTheCorrectObjectPaysOneAndTerminates) {
   const Scenario& s = *benchmark();
   Env env = make_env(Difficulty::kEasy, Split::kTrain, 3);

@@ -149,6 +149,109 @@ TEST(ScenarioStore, PreviewShowsTheEditsWithoutStoringOrValidatingThem) {
   EXPECT_EQ(store.get("mine")->version, 1);
 }
 
+// A key is judged by the field it reaches: ".name", "name." or "" must not rename a scenario
+// (onto a path outside the directory, or over the read-only benchmark) or replace it whole.
+TEST(ScenarioStore, NoSpellingOfAKeyRenamesOrReplacesTheScenario) {
+  const std::string dir = temp_dir();
+  ScenarioStore store(dir);
+  store.create_copy("c", "benchmark");
+  for (const std::string key : {"name", ".name", "name.", "..name", "version", ".version", ""}) {
+    const std::string value = key.find("version") != std::string::npos ? "7"
+                              : key.empty()                             ? store.get_json("benchmark")
+                                                                        : "../../tmp/escaped";
+    try {
+      store.set_fields("c", {{key, value}});
+      ADD_FAILURE() << "key '" << key << "' was accepted";
+    } catch (const std::invalid_argument& e) {
+      EXPECT_NE(std::string(e.what()).find("'" + key + "'"), std::string::npos) << e.what();
+    }
+  }
+  EXPECT_THROW(store.set_fields("c", {{".name", "benchmark"}}), std::invalid_argument);
+  EXPECT_EQ(store.get("c")->version, 1);
+  EXPECT_EQ(store.get("benchmark")->description, benchmark_scenario().description);
+  EXPECT_NE(access("/tmp/escaped.json", F_OK), 0);
+  EXPECT_NE(access((dir + "/../../tmp/escaped.json").c_str(), F_OK), 0);
+  std::system(("rm -rf " + dir).c_str());
+}
+
+// Integers past int's range are refused, not wrapped (4294967306 would read as 10), and a number
+// past double's is an error naming its key, not an internal one.
+TEST(ScenarioStore, NumbersOutOfRangeAreRefusedWithTheirKey) {
+  ScenarioStore store;
+  store.create_copy("n", "benchmark");
+  try {
+    store.set_fields("n", {{"episode.max_steps", "4294967306"}});
+    FAIL();
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("episode.max_steps: 4294967306 is out of range"), std::string::npos) << e.what();
+  }
+  try {
+    store.set_fields("n", {{"rewards.wrong", "1e400"}, {"room.light_level", "400"}});
+    FAIL();
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("rewards.wrong = 1e400: the number is out of range"), std::string::npos)
+        << e.what();
+  }
+  EXPECT_EQ(store.get("n")->max_steps, 30);
+  std::string doc = store.get_json("n");
+  doc.replace(doc.find("\"version\": 1"), 12, "\"version\": 2147483647");
+  EXPECT_THROW(store.apply_json(doc), std::invalid_argument) << "no version would be left after it";
+  doc.replace(doc.find("\"version\": 2147483647"), 21, "\"version\": 1e400");
+  EXPECT_THROW(store.apply_json(doc), std::invalid_argument);
+  EXPECT_EQ(store.get("n")->version, 1);
+}
+
+// Two points need the region's diagonal: a 60 x 60 region cannot hold spacing 90, though the
+// area bound (discs under 0.6 of the region grown by the spacing) lets it pass.
+TEST(ScenarioStore, APoissonRegionShorterThanItsSpacingIsRefused) {
+  ScenarioStore store;
+  store.create_copy("tight", "benchmark");
+  try {
+    store.set_fields("tight", {{"layouts.hard.object_count", "1"},
+                               {"layouts.hard.poisson.x_range", "[100, 160]"},
+                               {"layouts.hard.poisson.y_range", "[400, 460]"},
+                               {"layouts.hard.poisson.min_spacing", "90"}});
+    FAIL();
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("diagonal"), std::string::npos) << e.what();
+  }
+  EXPECT_EQ(store.get("tight")->version, 1);
+}
+
+// A scenario file that failed to load keeps its name: creating or applying that name would
+// overwrite the file the user has yet to mend.
+TEST(ScenarioStore, AFileThatFailedToLoadIsNotOverwritten) {
+  const std::string dir = temp_dir();
+  std::ofstream(dir + "/typo.json") << "{ \"name\": \"typo\", oops";
+  ScenarioStore store(dir);
+  ASSERT_EQ(store.load_errors().size(), 1u);
+  try {
+    store.create_copy("typo", "benchmark");
+    FAIL();
+  } catch (const ScenarioExists& e) {
+    EXPECT_NE(std::string(e.what()).find("failed to load"), std::string::npos) << e.what();
+  }
+  std::string doc = store.get_json("benchmark");
+  doc.replace(doc.find("\"name\": \"benchmark\""), 19, "\"name\": \"typo\"");
+  EXPECT_THROW(store.apply_json(doc), ScenarioExists);
+  EXPECT_EQ(read(dir + "/typo.json"), "{ \"name\": \"typo\", oops");
+  std::system(("rm -rf " + dir).c_str());
+}
+
+// A name deleted and made again continues its versions, so an env still on the old scenario
+// (which adopts a newer version of its name at reset) cannot mistake the new one for its own.
+TEST(ScenarioStore, ANameMadeAgainContinuesItsVersions) {
+  ScenarioStore store;
+  store.create_copy("again", "benchmark");
+  store.set_fields("again", {{"episode.max_steps", "12"}});
+  store.remove("again");
+  EXPECT_EQ(store.create_copy("again", "benchmark")->version, 3);
+  store.remove("again");
+  std::string doc = store.get_json("benchmark");
+  doc.replace(doc.find("\"name\": \"benchmark\""), 19, "\"name\": \"again\"");
+  EXPECT_EQ(store.apply_json(doc)->version, 4);
+}
+
 TEST(ScenarioJson, DecodeChecksStructureButNotValues) {
   Scenario s = benchmark_scenario();
   s.max_steps = 0;
