@@ -103,6 +103,7 @@ ClientCore::ClientCore(const ClientOptions& options) : options_(options), id_(se
     eo.domain = options_.domain;
     eo.workers = options_.embedded_workers;
     eo.profile_file = options_.profile_file;
+    eo.profile_name = options_.profile_name;
     embedded_ = std::make_unique<EmbeddedServer>(eo);
   }
   service::TransportOptions t;
@@ -279,13 +280,19 @@ std::string ClientCore::server_text(uint64_t server_id) const {
          std::to_string(options_.domain);
 }
 
+namespace {
+
+long free_capacity(const ServerInfo& s) { return static_cast<long>(s.capacity) - s.envs_open; }
+
+}  // namespace
+
 uint64_t ClientCore::choose_server(uint64_t server_id) {
   if (server_id == 0) {
     auto list = wait_for_servers(1, options_.connect_timeout);
-    auto best = std::max_element(list.begin(), list.end(), [](const ServerInfo& a, const ServerInfo& b) {
-      const long fa = static_cast<long>(a.capacity) - a.envs_open;
-      const long fb = static_cast<long>(b.capacity) - b.envs_open;
-      return fa != fb ? fa < fb : a.id > b.id;
+    // A server of another protocol version only when there is no other (its handshake then says why).
+    auto rank = [&](const ServerInfo& s) { return std::make_pair(s.protocol_version == options_.protocol_version, free_capacity(s)); };
+    auto best = std::max_element(list.begin(), list.end(), [&](const ServerInfo& a, const ServerInfo& b) {
+      return rank(a) != rank(b) ? rank(a) < rank(b) : a.id > b.id;
     });
     server_id = best->id;
   }
@@ -293,7 +300,21 @@ uint64_t ClientCore::choose_server(uint64_t server_id) {
   return server_id;
 }
 
+std::vector<ServerInfo> ClientCore::servers_for_spread() {
+  std::vector<ServerInfo> all = wait_for_servers(1, options_.connect_timeout), usable;
+  for (const ServerInfo& s : all)
+    if (s.protocol_version == options_.protocol_version && free_capacity(s) > 0) usable.push_back(s);
+  std::vector<ServerInfo>& out = usable.empty() ? all : usable;
+  std::sort(out.begin(), out.end(), [](const ServerInfo& a, const ServerInfo& b) { return a.id < b.id; });
+  std::rotate(out.begin(), out.begin() + static_cast<long>(next_spread_.fetch_add(1) % out.size()), out.end());
+  return out;
+}
+
 void ClientCore::handshake(uint64_t server_id) {
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (sessions_.count(server_id)) return;  // without waiting behind another server's handshake
+  }
   std::lock_guard<std::mutex> serial(handshake_mutex_);
   {
     std::lock_guard<std::mutex> lock(mutex_);
@@ -364,6 +385,11 @@ void ClientCore::send(wire::Request& req, Call& call, uint64_t server_id) {
   }
 }
 
+void ClientCore::forget(Call& call) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  calls_.erase(std::remove(calls_.begin(), calls_.end(), &call), calls_.end());
+}
+
 void ClientCore::send_oneway(wire::Request& req, uint64_t server_id) {
   req.client_id(id_);
   req.server_id(server_id);
@@ -391,6 +417,7 @@ void ClientCore::wait(Call& call, const std::string& what_base, std::chrono::mil
   if (call.error != ErrorCode::kNone) {
     const ErrorCode code = call.error;
     const std::string msg = call.message;
+    if (code == ErrorCode::kNotConnected) sessions_.erase(call.server_id);
     lock.unlock();
     const std::string text = server_text(call.server_id) + " rejected " + what() + ": " + msg +
                              " [" + to_string(code) + "]";

@@ -57,7 +57,8 @@ class ClientCore : public eprosima::fastdds::dds::DataReaderListener {
 
   std::vector<ServerInfo> servers() const;
   std::vector<ServerInfo> wait_for_servers(size_t count, std::chrono::milliseconds timeout);
-  // Picks a server (0: the one with the most free capacity) and makes sure it is handshaken.
+  // Picks a server (0: the one of this protocol version with the most free capacity) and makes
+  // sure it is handshaken.
   uint64_t choose_server(uint64_t server_id);
   void handshake(uint64_t server_id);
   std::string server_text(uint64_t server_id) const;
@@ -65,9 +66,17 @@ class ClientCore : public eprosima::fastdds::dds::DataReaderListener {
   // Stamps client id, server, seq and protocol version into `req` and writes it; registers
   // `call` (seq, server) before writing so no reply can be missed.
   void send(wire::Request& req, Call& call, uint64_t server_id);
-  // Waits for call.done; unregisters it. Throws TimeoutError naming `what`, or ServerError.
+  // Waits for call.done; unregisters it. Throws TimeoutError naming `what`, or ServerError. A
+  // kNotConnected error also forgets the session, so the next request to that server handshakes
+  // again (the server expired this client's lease, e.g. after the process was stopped).
   void wait(Call& call, const std::string& what, std::chrono::milliseconds timeout,
             uint64_t env_id = 0);
+  // Unregisters a sent call that will not be waited for; no reply writes into it afterwards.
+  void forget(Call& call);
+  // Where envs of a VectorEnv go: the servers of this protocol version with free capacity (all
+  // known ones when none has any, so the error names them), rotated so that successive calls
+  // start on different servers.
+  std::vector<ServerInfo> servers_for_spread();
   // Send without a reply (heartbeat, disconnect).
   void send_oneway(wire::Request& req, uint64_t server_id);
 
@@ -88,6 +97,7 @@ class ClientCore : public eprosima::fastdds::dds::DataReaderListener {
   eprosima::fastdds::dds::DataReader* status_reader_ = nullptr;
 
   std::atomic<uint64_t> next_seq_{1};
+  std::atomic<uint64_t> next_spread_{0};
   mutable std::mutex mutex_;  // calls_, statuses_, sessions_
   std::condition_variable status_cv_;
   std::vector<Call*> calls_;

@@ -9,6 +9,7 @@ EmbeddedServer::EmbeddedServer(const EmbeddedServerOptions& o) {
   service::ServerOptions so;
   so.transport.domain = o.domain;
   so.transport.profile_file = o.profile_file;
+  so.transport.profile_name = o.profile_name;
   so.workers = o.workers;
   so.max_envs = o.max_envs;
   so.lease_ms = o.lease_ms;

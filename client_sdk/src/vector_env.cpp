@@ -65,8 +65,7 @@ VectorEnv::VectorEnv(Client& client, const std::vector<EnvOptions>& options, boo
 VectorEnv VectorEnv::make(Client& client, int count, const EnvOptions& base, bool autoreset) {
   if (count <= 0) throw Error("VectorEnv::make: count " + std::to_string(count) + " is not positive");
   std::vector<ServerInfo> servers;
-  if (base.server_id == 0 && client.embedded_server_id() == 0)
-    servers = client.wait_for_servers(1, client.options().connect_timeout);
+  if (base.server_id == 0 && client.embedded_server_id() == 0) servers = client.core()->servers_for_spread();
   std::vector<EnvOptions> list(count, base);
   for (int i = 0; i < count; ++i) {
     list[i].seed = base.seed + static_cast<uint64_t>(i);
@@ -87,7 +86,17 @@ namespace {
 // Sends every group's request, then waits for all of them; the first error is thrown after every
 // reply has arrived (so none is left in flight).
 void run_batch(detail::VectorEnvState& st, const std::string& what) {
-  for (auto& g : st.groups) st.core->send(g->request, g->call, g->server_id);
+  size_t sent = 0;
+  try {
+    for (; sent < st.groups.size(); ++sent) {
+      auto& g = *st.groups[sent];
+      st.core->send(g.request, g.call, g.server_id);
+    }
+  } catch (...) {
+    // The groups already sent must not be written into once this returns.
+    for (size_t k = 0; k < sent; ++k) st.core->forget(st.groups[k]->call);
+    throw;
+  }
   std::exception_ptr first;
   for (auto& g : st.groups) {
     try {

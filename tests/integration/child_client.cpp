@@ -1,5 +1,8 @@
-// A client process for the reclaim test: connects to a server, opens envs, steps them once,
-// prints "READY" and then waits to be killed.
+// A client process for the reclaim tests: connects to a server, opens envs, steps them once,
+// prints "READY" and then waits to be killed. With a fifth argument "reconnect" it stops itself
+// instead (SIGSTOP) and, once continued, steps an old env (whose lease has expired meanwhile:
+// prints "OLD <error code>") and then creates and steps a new one ("RECONNECTED", exit 0).
+#include <signal.h>
 #include <unistd.h>
 
 #include <cstdio>
@@ -10,8 +13,8 @@
 #include "langground/langground.h"
 
 int main(int argc, char** argv) {
-  if (argc != 4) {
-    std::fprintf(stderr, "usage: %s DOMAIN SERVER_ID ENVS\n", argv[0]);
+  if (argc != 4 && !(argc == 5 && std::string(argv[4]) == "reconnect")) {
+    std::fprintf(stderr, "usage: %s DOMAIN SERVER_ID ENVS [reconnect]\n", argv[0]);
     return 2;
   }
   setenv("SKIP_DEFAULT_XML_FILE", "1", 1);
@@ -31,5 +34,23 @@ int main(int argc, char** argv) {
   }
   std::printf("READY\n");
   std::fflush(stdout);
-  for (;;) pause();
+  if (argc == 4)
+    for (;;) pause();
+  raise(SIGSTOP);
+  try {
+    envs.front().step(2);
+    std::printf("OLD stepped\n");
+  } catch (const langground::ServerError& e) {
+    std::printf("OLD %s\n", langground::to_string(e.code()));
+  }
+  try {
+    langground::Env fresh = client.make_env(eo);
+    fresh.reset();
+    fresh.step(2);
+    std::printf("RECONNECTED\n");
+    return 0;
+  } catch (const std::exception& e) {
+    std::printf("ERROR %s\n", e.what());
+    return 1;
+  }
 }

@@ -362,6 +362,37 @@ TEST(ServerIntegration, KilledClientHasItsEnvsReclaimed) {
   EXPECT_EQ(env.reset().observation.step, 0);
 }
 
+// A client stopped past its lease loses its envs; once continued, the same Client handshakes
+// again on its next request instead of being refused for as long as it lives.
+TEST(ServerIntegration, ClientWhoseLeaseExpiredConnectsAgain) {
+  const int domain = private_domain();
+  ServerProcess server(kServer, domain, {"--status-ms", "100", "--lease-ms", "400"});
+  int out = -1;
+  const pid_t child = spawn_piped(
+      {LANGGROUND_CHILD_CLIENT_PATH, std::to_string(domain), std::to_string(server.id()), "1", "reconnect"}, &out);
+  ASSERT_GE(child, 0);
+  std::string output;
+  char buf[256];
+  while (output.find("READY") == std::string::npos) {
+    const ssize_t n = read(out, buf, sizeof buf);
+    if (n <= 0) break;
+    output.append(buf, static_cast<size_t>(n));
+  }
+  ASSERT_NE(output.find("READY"), std::string::npos) << output;
+  Client observer(client_options(domain, "observer"));
+  EXPECT_EQ(wait_for_envs_open(observer, server.id(), 0, 10s), 0) << "the stopped client's env was not reclaimed";
+  ASSERT_EQ(kill(child, SIGCONT), 0);
+  for (ssize_t n; (n = read(out, buf, sizeof buf)) > 0;) output.append(buf, static_cast<size_t>(n));
+  close(out);
+  int status = 0;
+  ASSERT_EQ(waitpid(child, &status, 0), child);
+  EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << output;
+  EXPECT_NE(output.find("OLD "), std::string::npos) << output;
+  EXPECT_EQ(output.find("OLD stepped"), std::string::npos) << output;
+  EXPECT_NE(output.find("RECONNECTED"), std::string::npos) << output;
+  EXPECT_NE(server.log().find("lease expired"), std::string::npos) << server.log();
+}
+
 TEST(ServerIntegration, StoppedAndContinuedServerKeepsItsClientsEnvs) {
   // A server stopped for longer than its lease (SIGSTOP; an embedded server stops with its
   // trainer) heard nobody meanwhile: resuming it must not reclaim its clients' envs.
@@ -436,6 +467,11 @@ TEST(ServerIntegration, VectorEnvOverTwoServersWithAutoreset) {
   }
   EXPECT_EQ(on_a, 3);
   EXPECT_EQ(on_b, 3);
+  // Successive VectorEnvs start on different servers: one env per worker does not put every
+  // worker on the first server.
+  VectorEnv one = VectorEnv::make(client, 1, env_options(0, 41));
+  VectorEnv other = VectorEnv::make(client, 1, env_options(0, 42));
+  EXPECT_NE(one.env(0).server_id(), other.env(0).server_id());
   venv.reset(1000);
   std::vector<int> actions(6, 2);
   int finished = 0;

@@ -18,6 +18,9 @@ EnvOptions env_options(const std::string& scenario, const std::string& difficult
 }
 
 int scenario_max_steps(Client& client, const EnvOptions& base) {
+  // With an embedded server every env goes to it (another process's server on the same domain
+  // is not this run's).
+  if (client.embedded_server_id() != 0) return client.make_env(base).spec().max_steps;
   int longest = 0;
   for (const ServerInfo& server : client.servers()) {
     EnvOptions one = base;

@@ -20,6 +20,7 @@ struct EmbeddedServerOptions {
   int status_ms = 1000;
   std::string name;          // empty: "langground@<host>:<pid>"
   std::string profile_file;  // empty: loopback only
+  std::string profile_name;  // participant profile in profile_file; empty: the file's default
   // Scenarios (as langground-server's --scenario-dir, --allow-edit, --editor-token).
   std::string scenario_dir;  // empty: in memory only
   bool allow_edit = false;
