@@ -39,8 +39,12 @@ std::unique_ptr<Client> connect(const ConnectionOptions& o) {
   c.name = "langground-train";
   auto client = std::make_unique<Client>(c);
   auto servers = client->wait_for_servers(1, std::chrono::seconds(20));
+  // Another process's server may share the domain: name this one's own when it has one.
+  const ServerInfo* shown = &servers[0];
+  for (const ServerInfo& s : servers)
+    if (s.id == client->embedded_server_id()) shown = &s;
   std::fprintf(stderr, "%s server '%s' on DDS domain %d (%u workers)\n", o.embedded ? "embedded" : "using",
-               servers[0].name.c_str(), c.domain, servers[0].workers);
+               shown->name.c_str(), c.domain, shown->workers);
   return client;
 }
 

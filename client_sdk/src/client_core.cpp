@@ -199,11 +199,23 @@ void ClientCore::on_data_available(fdds::DataReader* reader) {
 
 void ClientCore::on_reply(const wire::Reply& cr) {
   wire::Reply& r = const_cast<wire::Reply&>(cr);  // our own sample: its frame buffer is swapped out
-  std::lock_guard<std::mutex> lock(mutex_);
+  std::unique_lock<std::mutex> lock(mutex_);
   Call* call = nullptr;
   for (Call* c : calls_)
     if (c->seq == r.seq() && c->server_id == r.server_id()) call = c;
-  if (!call || call->done) return;  // late reply of a call that timed out, or a heartbeat error
+  if (!call || call->done) {  // late reply of a call that timed out, or a heartbeat error
+    // An env created after its caller gave up waiting would hold a slot of the server for as
+    // long as this client lives: close it.
+    if (!call && r.kind() == wire::REQUEST_CREATE_ENV && r.error() == wire::ERROR_NONE && r.env_id() != 0) {
+      lock.unlock();
+      wire::Request close;
+      close.kind(wire::REQUEST_CLOSE_ENV);
+      close.envs().resize(1);
+      close.envs()[0].env_id(r.env_id());
+      send_oneway(close, r.server_id());
+    }
+    return;
+  }
   if (r.item() == wire::ITEM_WHOLE_REQUEST) {
     call->error = from_wire(r.error());
     call->message = r.message();

@@ -362,6 +362,27 @@ TEST(ServerIntegration, KilledClientHasItsEnvsReclaimed) {
   EXPECT_EQ(env.reset().observation.step, 0);
 }
 
+// A create whose reply comes after the caller stopped waiting still made an env on the server:
+// the client closes it when the late reply arrives, rather than holding the slot while it lives.
+TEST(ServerIntegration, AnEnvCreatedAfterItsRequestTimedOutIsClosed) {
+  const int domain = private_domain();
+  ServerProcess server(kServer, domain, {"--status-ms", "100"});
+  ClientOptions impatient = client_options(domain, "impatient");
+  impatient.request_timeout = 1ms;  // the first create loads the art: far longer
+  Client client(impatient);
+  int timed_out = 0;
+  for (int attempt = 0; attempt < 5; ++attempt) {
+    try {
+      Env env = client.make_env(env_options(server.id(), static_cast<uint64_t>(attempt), 320, 240));
+    } catch (const TimeoutError&) {
+      ++timed_out;
+    }
+  }
+  ASSERT_GT(timed_out, 0) << "no create outlasted 1 ms";
+  Client observer(client_options(domain, "observer"));
+  EXPECT_EQ(wait_for_envs_open(observer, server.id(), 0, 10s), 0) << timed_out << " creates timed out";
+}
+
 // A client stopped past its lease loses its envs; once continued, the same Client handshakes
 // again on its next request instead of being refused for as long as it lives.
 TEST(ServerIntegration, ClientWhoseLeaseExpiredConnectsAgain) {
