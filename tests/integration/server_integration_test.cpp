@@ -368,7 +368,7 @@ TEST(ServerIntegration, AnEnvCreatedAfterItsRequestTimedOutIsClosed) {
   const int domain = private_domain();
   ServerProcess server(kServer, domain, {"--status-ms", "100"});
   ClientOptions impatient = client_options(domain, "impatient");
-  impatient.request_timeout = 1ms;  // the first create loads the art: far longer
+  impatient.request_timeout = 0ms;  // gives up at once: every reply comes late
   Client client(impatient);
   int timed_out = 0;
   for (int attempt = 0; attempt < 5; ++attempt) {
@@ -378,7 +378,7 @@ TEST(ServerIntegration, AnEnvCreatedAfterItsRequestTimedOutIsClosed) {
       ++timed_out;
     }
   }
-  ASSERT_GT(timed_out, 0) << "no create outlasted 1 ms";
+  ASSERT_EQ(timed_out, 5);
   Client observer(client_options(domain, "observer"));
   EXPECT_EQ(wait_for_envs_open(observer, server.id(), 0, 10s), 0) << timed_out << " creates timed out";
 }
