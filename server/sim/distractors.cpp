@@ -1,6 +1,7 @@
 #include "server/sim/distractors.h"
 
 #include <algorithm>
+#include <cstdint>
 #include <sstream>
 
 namespace langground::sim {
@@ -36,10 +37,10 @@ std::vector<int> distractor_candidates(const Scenario& s, const Instruction& ins
         ok = std::find(ins.targets.begin(), ins.targets.end(), c) == ins.targets.end();
         break;
       case Instruction::Superlative::kLargest:
-        ok = k.size < correct.size - kSuperlativeMargin || (!ins.color.empty() && k.color != ins.color);
+        ok = int64_t{k.size} < int64_t{correct.size} - kSuperlativeMargin || (!ins.color.empty() && k.color != ins.color);
         break;
       case Instruction::Superlative::kSmallest:
-        ok = k.size > correct.size + kSuperlativeMargin || (!ins.color.empty() && k.color != ins.color);
+        ok = int64_t{k.size} > int64_t{correct.size} + kSuperlativeMargin || (!ins.color.empty() && k.color != ins.color);
         break;
       default: ok = false;
     }

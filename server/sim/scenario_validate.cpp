@@ -53,6 +53,8 @@ void check_layout(Problems& p, const Scenario& s, const Layout& l, const std::st
   p.check(l.object_count >= 1 && l.object_count <= 16, f + ".object_count", l.object_count,
           "must be in [1, 16]");
   p.check(!l.agent_angles_deg.empty(), f + ".agent_angles_deg", "[]", "needs at least one heading");
+  for (double a : l.agent_angles_deg)
+    p.check(std::isfinite(a) && std::abs(a) <= 360, f + ".agent_angles_deg", a, "must be in [-360, 360] degrees");
   if (l.poisson) {
     p.check(l.min_spacing > 2 * max_radius && l.min_spacing < 1e4, f + ".poisson.min_spacing",
             l.min_spacing, "must exceed twice the largest object radius");
@@ -132,6 +134,8 @@ void validate_scenario(const Scenario& s) {
           s.room.y1 - s.room.y0, "room depth must be in [64, 32768]");
   p.check(s.room.ceiling_z - s.room.floor_z > s.agent.eye_height, "room.ceiling_z", s.room.ceiling_z,
           "ceiling must be above the agent's eye");
+  for (auto [field, z] : {std::pair<const char*, double>{"room.floor_z", s.room.floor_z}, {"room.ceiling_z", s.room.ceiling_z}})
+    p.check(std::abs(z) <= 32768, field, z, "must be in [-32768, 32768] (map units)");
   p.check(s.room.light_level >= 0 && s.room.light_level <= 255, "room.light_level",
           s.room.light_level, "must be in [0, 255]");
   p.check(is_lump_name(s.room.wall_texture), "room.wall_texture", s.room.wall_texture, "not a WAD name");
@@ -139,7 +143,8 @@ void validate_scenario(const Scenario& s) {
   p.check(is_lump_name(s.room.ceiling_flat), "room.ceiling_flat", s.room.ceiling_flat, "not a WAD name");
   // Agent, episode, rewards.
   p.check(s.agent.radius > 0 && s.agent.radius <= 64, "agent.radius", s.agent.radius, "must be in (0, 64]");
-  p.check(s.agent.eye_height > 0, "agent.eye_height", s.agent.eye_height, "must be > 0");
+  p.check(s.agent.eye_height > 0 && s.agent.eye_height <= 1024, "agent.eye_height", s.agent.eye_height,
+          "must be in (0, 1024]");
   p.check(s.max_steps >= 1 && s.max_steps <= 100000, "episode.max_steps", s.max_steps, "must be in [1, 100000]");
   p.check(s.tics_per_action >= 1 && s.tics_per_action <= 350, "episode.tics_per_action",
           s.tics_per_action, "must be in [1, 350]");
@@ -160,7 +165,8 @@ void validate_scenario(const Scenario& s) {
     p.check(c.sprite.size() == 4 && is_lump_name(c.sprite), f + ".sprite", c.sprite,
             "must be a 4-character sprite name");
     p.check(c.radius > 0 && c.radius <= 64, f + ".radius", c.radius, "must be in (0, 64]");
-    p.check(c.size >= 0, f + ".size", c.size, "must be >= 0");
+    // Bounded so that the superlative margin's size + 100 cannot overflow.
+    p.check(c.size >= 0 && c.size <= 1000000, f + ".size", c.size, "must be in [0, 1000000]");
     p.check(!c.frames.empty(), f + ".frames", "[]", "needs at least one frame");
     for (size_t k = 0; k < c.frames.size(); ++k) {
       const SpriteFrame& fr = c.frames[k];

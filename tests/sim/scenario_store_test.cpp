@@ -218,6 +218,25 @@ TEST(ScenarioStore, APoissonRegionShorterThanItsSpacingIsRefused) {
   EXPECT_EQ(store.get("tight")->version, 1);
 }
 
+// Heights, headings and sizes are bounded: none reaches the renderer or the superlative rule's
+// size arithmetic (size + 100) in a form they cannot handle.
+TEST(ScenarioStore, RoomHeightsHeadingsAndSizesAreBounded) {
+  ScenarioStore store;
+  store.create_copy("far", "benchmark");
+  try {
+    store.set_fields("far", {{"room.floor_z", "-1e308"},
+                             {"room.ceiling_z", "1e308"},
+                             {"layouts.easy.agent_angles_deg", "[0, 1e30]"},
+                             {"classes[0].size", "2147483647"}});
+    FAIL();
+  } catch (const std::invalid_argument& e) {
+    const std::string m = e.what();
+    for (const char* field : {"room.floor_z", "room.ceiling_z", "layouts.easy.agent_angles_deg", "classes[0].size"})
+      EXPECT_NE(m.find(field), std::string::npos) << field << " in " << m;
+  }
+  EXPECT_EQ(store.get("far")->version, 1);
+}
+
 // A scenario file that failed to load keeps its name: creating or applying that name would
 // overwrite the file the user has yet to mend.
 TEST(ScenarioStore, AFileThatFailedToLoadIsNotOverwritten) {
