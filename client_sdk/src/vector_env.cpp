@@ -1,5 +1,7 @@
 #include "langground/vector_env.h"
 
+#include <algorithm>
+#include <chrono>
 #include <map>
 
 #include "client_sdk/src/client_core.h"
@@ -76,7 +78,7 @@ VectorEnv VectorEnv::make(Client& client, int count, const EnvOptions& base, boo
 
 VectorEnv::VectorEnv(VectorEnv&&) noexcept = default;
 VectorEnv& VectorEnv::operator=(VectorEnv&&) noexcept = default;
-VectorEnv::~VectorEnv() = default;
+VectorEnv::~VectorEnv() { close(); }
 
 size_t VectorEnv::size() const { return state_ ? state_->envs.size() : 0; }
 const Env& VectorEnv::env(size_t i) const { return state_->envs.at(i); }
@@ -155,7 +157,37 @@ const std::vector<StepResult>& VectorEnv::step(const std::vector<int>& actions) 
 
 void VectorEnv::close() {
   if (!state_) return;
-  for (auto& e : state_->envs) e.close();
+  auto& st = *state_;
+  std::vector<std::unique_ptr<detail::Group>> closing;
+  for (const auto& g : st.groups) {
+    auto c = std::make_unique<detail::Group>();
+    c->server_id = g->server_id;
+    c->request.kind(wire::REQUEST_CLOSE_ENV);
+    for (uint32_t i : g->index)
+      if (st.envs[i].is_open()) {
+        c->request.envs().emplace_back().env_id(st.envs[i].id());
+        st.envs[i].state_->open = false;
+      }
+    c->call.expected = c->request.envs().size();
+    if (c->call.expected > 0) closing.push_back(std::move(c));
+  }
+  size_t sent = 0;
+  try {
+    for (; sent < closing.size(); ++sent) {
+      detail::Group& c = *closing[sent];
+      st.core->send(c.request, c.call, c.server_id);
+    }
+  } catch (const std::exception&) {
+    // The server frees them anyway when this client disconnects or its lease expires.
+  }
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::milliseconds(2000);  // for all of them
+  for (size_t k = 0; k < sent; ++k) {
+    const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(deadline - std::chrono::steady_clock::now());
+    try {
+      st.core->wait(closing[k]->call, "closing envs", std::max(left, std::chrono::milliseconds(0)));
+    } catch (const std::exception&) {
+    }
+  }
 }
 
 }  // namespace langground

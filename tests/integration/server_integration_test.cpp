@@ -383,6 +383,31 @@ TEST(ServerIntegration, AnEnvCreatedAfterItsRequestTimedOutIsClosed) {
   EXPECT_EQ(wait_for_envs_open(observer, server.id(), 0, 10s), 0) << timed_out << " creates timed out";
 }
 
+// A VectorEnv frees its envs with one request per server: on a live server they are closed, and
+// on one that has stopped answering, tearing down waits ~2 s in all, not 2 s per env.
+TEST(ServerIntegration, VectorEnvClosesItsEnvsOneRequestPerServer) {
+  const int domain = private_domain();
+  ServerProcess server(kServer, domain, {"--status-ms", "100"});
+  Client client(client_options(domain));
+  Client observer(client_options(domain, "observer"));
+  VectorEnv live = VectorEnv::make(client, 8, env_options(server.id(), 1));
+  ASSERT_EQ(wait_for_envs_open(observer, server.id(), 8, 10s), 8);
+  live.close();
+  EXPECT_FALSE(live.env(0).is_open());
+  EXPECT_EQ(wait_for_envs_open(observer, server.id(), 0, 10s), 0);
+  double seconds = 0;
+  {
+    auto silent = std::make_unique<VectorEnv>(VectorEnv::make(client, 8, env_options(server.id(), 2)));
+    ASSERT_EQ(kill(server.pid(), SIGSTOP), 0);
+    const auto start = std::chrono::steady_clock::now();
+    silent.reset();
+    seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    ASSERT_EQ(kill(server.pid(), SIGCONT), 0);
+  }
+  EXPECT_LT(seconds, 6.0) << "8 envs closed one by one wait 16 s";
+  EXPECT_EQ(wait_for_envs_open(observer, server.id(), 0, 10s), 0);
+}
+
 // A client stopped past its lease loses its envs; once continued, the same Client handshakes
 // again on its next request instead of being refused for as long as it lives.
 TEST(ServerIntegration, ClientWhoseLeaseExpiredConnectsAgain) {

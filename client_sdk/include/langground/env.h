@@ -37,6 +37,7 @@ class Env {
 
  private:
   friend class Client;
+  friend class VectorEnv;  // closes its envs one request per server
   explicit Env(std::unique_ptr<detail::EnvState> state);
   std::unique_ptr<detail::EnvState> state_;
 };

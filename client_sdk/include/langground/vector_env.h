@@ -34,6 +34,9 @@ class VectorEnv {
   const std::vector<StepResult>& reset(std::optional<uint64_t> seed = std::nullopt);
   // actions.size() must equal size(). Throws ServerError (naming the env index) on any error.
   const std::vector<StepResult>& step(const std::vector<int>& actions);
+  // Frees every env with one request per server, all waited for together (at most ~2 s when a
+  // server is gone, not 2 s per env); errors are swallowed as Env::close does. The destructor
+  // calls it.
   void close();
 
   const Env& env(size_t i) const;
