@@ -41,14 +41,23 @@ Env Client::make_env(const EnvOptions& o) {
   a.has_living_reward(o.living_reward.has_value());
   a.living_reward(o.living_reward.value_or(0.0));
   wire::Reply reply;
-  detail::Call call;
-  call.control = &reply;
-  core_->send(req, call, server);
-  core_->wait(call,
-              "creating a " + std::to_string(o.width) + "x" + std::to_string(o.height) + " '" +
-                  o.scenario + "' env (" + o.difficulty + ", " + o.split + ", seed " +
-                  std::to_string(o.seed) + ")",
-              core_->options().request_timeout);
+  const std::string what = "creating a " + std::to_string(o.width) + "x" + std::to_string(o.height) + " '" +
+                           o.scenario + "' env (" + o.difficulty + ", " + o.split + ", seed " +
+                           std::to_string(o.seed) + ")";
+  for (int attempt = 0;; ++attempt) {
+    detail::Call call;
+    call.control = &reply;
+    core_->send(req, call, server);
+    try {
+      core_->wait(call, what, core_->options().request_timeout);
+      break;
+    } catch (const ServerError& e) {
+      // The server had expired this client's lease before a heartbeat could say so: the failed
+      // call forgot the session, so one more try handshakes again.
+      if (e.code() != ErrorCode::kNotConnected || attempt > 0) throw;
+      core_->handshake(server);
+    }
+  }
 
   auto st = std::make_unique<detail::EnvState>();
   st->core = core_;

@@ -203,6 +203,8 @@ void ClientCore::on_reply(const wire::Reply& cr) {
   Call* call = nullptr;
   for (Call* c : calls_)
     if (c->seq == r.seq() && c->server_id == r.server_id()) call = c;
+  if (!call && r.kind() == wire::REQUEST_HEARTBEAT && r.error() == wire::ERROR_NOT_CONNECTED)
+    forget_session(r.server_id(), r.seq());  // the lease expired while this client was idle or stopped
   if (!call || call->done) {  // late reply of a call that timed out, or a heartbeat error
     // An env created after its caller gave up waiting would hold a slot of the server for as
     // long as this client lives: close it.
@@ -372,7 +374,7 @@ void ClientCore::handshake(uint64_t server_id) {
     }
   }
   std::lock_guard<std::mutex> lock(mutex_);
-  sessions_[server_id] = ServerSession{reply.server_name(), reply.lease_ms()};
+  sessions_[server_id] = ServerSession{reply.server_name(), reply.lease_ms(), next_seq_.load()};
   heartbeat_cv_.notify_all();
 }
 
@@ -395,6 +397,11 @@ void ClientCore::send(wire::Request& req, Call& call, uint64_t server_id) {
     calls_.erase(std::remove(calls_.begin(), calls_.end(), &call), calls_.end());
     throw Error("could not send a request to " + server_text(server_id));
   }
+}
+
+void ClientCore::forget_session(uint64_t server_id, uint64_t seq) {
+  auto it = sessions_.find(server_id);
+  if (it != sessions_.end() && seq >= it->second.first_seq) sessions_.erase(it);
 }
 
 void ClientCore::forget(Call& call) {
@@ -429,7 +436,7 @@ void ClientCore::wait(Call& call, const std::string& what_base, std::chrono::mil
   if (call.error != ErrorCode::kNone) {
     const ErrorCode code = call.error;
     const std::string msg = call.message;
-    if (code == ErrorCode::kNotConnected) sessions_.erase(call.server_id);
+    if (code == ErrorCode::kNotConnected) forget_session(call.server_id, call.seq);
     lock.unlock();
     const std::string text = server_text(call.server_id) + " rejected " + what() + ": " + msg +
                              " [" + to_string(code) + "]";

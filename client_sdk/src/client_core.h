@@ -46,6 +46,9 @@ struct Call {
 struct ServerSession {
   std::string name;
   uint32_t lease_ms = 0;
+  // Requests with a lower seq were sent before this session began: a kNotConnected answer to one
+  // of them is about the session before, not this one.
+  uint64_t first_seq = 0;
 };
 
 class ClientCore : public eprosima::fastdds::dds::DataReaderListener {
@@ -86,6 +89,9 @@ class ClientCore : public eprosima::fastdds::dds::DataReaderListener {
 
  private:
   void on_reply(const wire::Reply& r);
+  // The server says it does not know this client: forgets the session the request `seq` was sent
+  // in (not a newer one), so the next request handshakes again. Caller holds mutex_.
+  void forget_session(uint64_t server_id, uint64_t seq);
   void heartbeat_loop();
 
   ClientOptions options_;

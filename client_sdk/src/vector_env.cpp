@@ -77,7 +77,13 @@ VectorEnv VectorEnv::make(Client& client, int count, const EnvOptions& base, boo
 }
 
 VectorEnv::VectorEnv(VectorEnv&&) noexcept = default;
-VectorEnv& VectorEnv::operator=(VectorEnv&&) noexcept = default;
+VectorEnv& VectorEnv::operator=(VectorEnv&& other) noexcept {
+  if (this != &other) {
+    close();  // the batched close, not one request per env
+    state_ = std::move(other.state_);
+  }
+  return *this;
+}
 VectorEnv::~VectorEnv() { close(); }
 
 size_t VectorEnv::size() const { return state_ ? state_->envs.size() : 0; }

@@ -44,8 +44,9 @@ class Reader {
     const bool fits = v.is_number_unsigned() ? v.get<uint64_t>() <= uint64_t(std::numeric_limits<int>::max())
                                              : v.get<int64_t>() >= std::numeric_limits<int>::min() &&
                                                    v.get<int64_t>() <= std::numeric_limits<int>::max();
-    if (!fits) fail(path_ + "." + key, v.dump() + " is out of range (at most " +
-                                       std::to_string(std::numeric_limits<int>::max()) + ")");
+    if (!fits)
+      fail(path_ + "." + key, v.dump() + " is out of range (" + std::to_string(std::numeric_limits<int>::min()) +
+                                  ".." + std::to_string(std::numeric_limits<int>::max()) + ")");
     return v.get<int>();
   }
   std::string string(const std::string& key) const {

@@ -7,7 +7,6 @@
 
 #include <cerrno>
 #include <cstring>
-#include <limits>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <sstream>
@@ -138,8 +137,6 @@ void ScenarioStore::check_free(const std::string& name) const {
 
 std::shared_ptr<const Scenario> ScenarioStore::commit(Scenario s) {
   check_scenario_name(s.name);  // the name becomes a file name
-  if (s.version >= std::numeric_limits<int>::max())
-    throw std::invalid_argument("version = " + std::to_string(s.version) + ": no later version is left to assign");
   validate_scenario(s);
   persist(s);  // disk first: if it fails, memory is unchanged too
   auto ptr = std::make_shared<const Scenario>(std::move(s));

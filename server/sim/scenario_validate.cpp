@@ -2,6 +2,7 @@
 #include <algorithm>
 #include <cctype>
 #include <cmath>
+#include <limits>
 #include <set>
 #include <sstream>
 #include <stdexcept>
@@ -126,7 +127,9 @@ void check_instructions(Problems& p, const Scenario& s, const std::vector<Instru
 void validate_scenario(const Scenario& s) {
   Problems p;
   p.check(!s.name.empty(), "name", "\"\"", "must not be empty");
-  p.check(s.version >= 1, "version", s.version, "must be >= 1");
+  // Below int's maximum: every edit assigns the version after it.
+  p.check(s.version >= 1 && s.version < std::numeric_limits<int>::max(), "version", s.version,
+          "must be in [1, " + std::to_string(std::numeric_limits<int>::max() - 1) + "]");
   // Room.
   p.check(s.room.x1 - s.room.x0 >= 64 && s.room.x1 - s.room.x0 <= 32768, "room.x1 - room.x0",
           s.room.x1 - s.room.x0, "room width must be in [64, 32768]");

@@ -1,7 +1,7 @@
 // A client process for the reclaim tests: connects to a server, opens envs, steps them once,
 // prints "READY" and then waits to be killed. With a fifth argument "reconnect" it stops itself
-// instead (SIGSTOP) and, once continued, steps an old env (whose lease has expired meanwhile:
-// prints "OLD <error code>") and then creates and steps a new one ("RECONNECTED", exit 0).
+// instead (SIGSTOP) and, once continued (its lease expired meanwhile), creates and steps a new env
+// ("RECONNECTED", exit 0) and then steps an old one (gone: "OLD <error code>").
 #include <signal.h>
 #include <unistd.h>
 
@@ -37,20 +37,21 @@ int main(int argc, char** argv) {
   if (argc == 4)
     for (;;) pause();
   raise(SIGSTOP);
+  int rc = 0;
+  try {  // first, before a heartbeat has told the client its lease is gone
+    langground::Env fresh = client.make_env(eo);
+    fresh.reset();
+    fresh.step(2);
+    std::printf("RECONNECTED\n");
+  } catch (const std::exception& e) {
+    std::printf("ERROR %s\n", e.what());
+    rc = 1;
+  }
   try {
     envs.front().step(2);
     std::printf("OLD stepped\n");
   } catch (const langground::ServerError& e) {
     std::printf("OLD %s\n", langground::to_string(e.code()));
   }
-  try {
-    langground::Env fresh = client.make_env(eo);
-    fresh.reset();
-    fresh.step(2);
-    std::printf("RECONNECTED\n");
-    return 0;
-  } catch (const std::exception& e) {
-    std::printf("ERROR %s\n", e.what());
-    return 1;
-  }
+  return rc;
 }

@@ -282,6 +282,18 @@ TEST(ServerIntegration, EightClientsAtOnce) {
   }
 }
 
+// Kills and reaps a child process still running when a test ends early (a failed ASSERT), so no
+// stopped child is left behind.
+struct ChildGuard {
+  pid_t pid = -1;
+  ~ChildGuard() {
+    if (pid > 0) {
+      kill(pid, SIGKILL);
+      waitpid(pid, nullptr, 0);
+    }
+  }
+};
+
 // Waits until the server's status reports `envs` open envs; returns the last count seen.
 int wait_for_envs_open(Client& client, uint64_t server, int envs, std::chrono::milliseconds timeout) {
   const auto deadline = std::chrono::steady_clock::now() + timeout;
@@ -367,6 +379,7 @@ TEST(ServerIntegration, KilledClientHasItsEnvsReclaimed) {
 TEST(ServerIntegration, AnEnvCreatedAfterItsRequestTimedOutIsClosed) {
   const int domain = private_domain();
   ServerProcess server(kServer, domain, {"--status-ms", "100"});
+  Client observer(client_options(domain, "observer"));
   ClientOptions impatient = client_options(domain, "impatient");
   impatient.request_timeout = 0ms;  // gives up at once: every reply comes late
   Client client(impatient);
@@ -379,7 +392,8 @@ TEST(ServerIntegration, AnEnvCreatedAfterItsRequestTimedOutIsClosed) {
     }
   }
   ASSERT_EQ(timed_out, 5);
-  Client observer(client_options(domain, "observer"));
+  // Statuses published after the creates (every 100 ms): without the close they report 5 open.
+  std::this_thread::sleep_for(400ms);
   EXPECT_EQ(wait_for_envs_open(observer, server.id(), 0, 10s), 0) << timed_out << " creates timed out";
 }
 
@@ -398,6 +412,7 @@ TEST(ServerIntegration, VectorEnvClosesItsEnvsOneRequestPerServer) {
   double seconds = 0;
   {
     auto silent = std::make_unique<VectorEnv>(VectorEnv::make(client, 8, env_options(server.id(), 2)));
+    ASSERT_EQ(wait_for_envs_open(observer, server.id(), 8, 10s), 8);  // so the 0 below is news
     ASSERT_EQ(kill(server.pid(), SIGSTOP), 0);
     const auto start = std::chrono::steady_clock::now();
     silent.reset();
@@ -412,11 +427,12 @@ TEST(ServerIntegration, VectorEnvClosesItsEnvsOneRequestPerServer) {
 // again on its next request instead of being refused for as long as it lives.
 TEST(ServerIntegration, ClientWhoseLeaseExpiredConnectsAgain) {
   const int domain = private_domain();
-  ServerProcess server(kServer, domain, {"--status-ms", "100", "--lease-ms", "400"});
+  ServerProcess server(kServer, domain, {"--status-ms", "100", "--lease-ms", "1500"});
   int out = -1;
   const pid_t child = spawn_piped(
       {LANGGROUND_CHILD_CLIENT_PATH, std::to_string(domain), std::to_string(server.id()), "1", "reconnect"}, &out);
   ASSERT_GE(child, 0);
+  ChildGuard guard{child};
   std::string output;
   char buf[256];
   while (output.find("READY") == std::string::npos) {
@@ -425,18 +441,21 @@ TEST(ServerIntegration, ClientWhoseLeaseExpiredConnectsAgain) {
     output.append(buf, static_cast<size_t>(n));
   }
   ASSERT_NE(output.find("READY"), std::string::npos) << output;
-  Client observer(client_options(domain, "observer"));
-  EXPECT_EQ(wait_for_envs_open(observer, server.id(), 0, 10s), 0) << "the stopped client's env was not reclaimed";
+  // Continued only once the server has reclaimed the stopped client's env.
+  const auto deadline = std::chrono::steady_clock::now() + 15s;
+  while (server.log().find("lease expired") == std::string::npos && std::chrono::steady_clock::now() < deadline)
+    std::this_thread::sleep_for(50ms);
+  ASSERT_NE(server.log().find("lease expired"), std::string::npos) << server.log();
   ASSERT_EQ(kill(child, SIGCONT), 0);
   for (ssize_t n; (n = read(out, buf, sizeof buf)) > 0;) output.append(buf, static_cast<size_t>(n));
   close(out);
   int status = 0;
   ASSERT_EQ(waitpid(child, &status, 0), child);
+  guard.pid = -1;
   EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << output;
+  EXPECT_NE(output.find("RECONNECTED"), std::string::npos) << output;
   EXPECT_NE(output.find("OLD "), std::string::npos) << output;
   EXPECT_EQ(output.find("OLD stepped"), std::string::npos) << output;
-  EXPECT_NE(output.find("RECONNECTED"), std::string::npos) << output;
-  EXPECT_NE(server.log().find("lease expired"), std::string::npos) << server.log();
 }
 
 TEST(ServerIntegration, StoppedAndContinuedServerKeepsItsClientsEnvs) {

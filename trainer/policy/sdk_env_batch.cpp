@@ -23,6 +23,7 @@ int scenario_max_steps(Client& client, const EnvOptions& base) {
   if (client.embedded_server_id() != 0) return client.make_env(base).spec().max_steps;
   int longest = 0;
   for (const ServerInfo& server : client.servers()) {
+    if (server.protocol_version != client.options().protocol_version) continue;  // no env of the run goes there
     EnvOptions one = base;
     one.server_id = server.id;
     try {

@@ -15,9 +15,9 @@ EnvOptions env_options(const std::string& scenario, const std::string& difficult
                        int width, int height, uint64_t seed, double living_reward);
 
 // The longest step limit `base`'s scenario has on any server a run may place its envs on: the
-// embedded server when the client has one, else each known server, asked through one env of it
-// (a server that is full is skipped, since no env of the run lands there either). Throws the
-// SDK's error when no server can take an env.
+// embedded server when the client has one, else each known server of the client's protocol
+// version, asked through one env of it (a server that is full is skipped, since no env of the run
+// lands there either). Throws the SDK's error when no server can take an env.
 int scenario_max_steps(Client& client, const EnvOptions& base);
 
 class SdkEnvBatch : public EnvBatch {
