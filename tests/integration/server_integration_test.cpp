@@ -282,6 +282,18 @@ TEST(ServerIntegration, EightClientsAtOnce) {
   }
 }
 
+// Reads a child's output until `marker` has appeared (empty: until the pipe closes).
+std::string read_output(int fd, const std::string& marker = "") {
+  std::string output;
+  char buf[256];
+  while (marker.empty() || output.find(marker) == std::string::npos) {
+    const ssize_t n = read(fd, buf, sizeof buf);
+    if (n <= 0) break;
+    output.append(buf, static_cast<size_t>(n));
+  }
+  return output;
+}
+
 // Kills and reaps a child process still running when a test ends early (a failed ASSERT), so no
 // stopped child is left behind.
 struct ChildGuard {
@@ -433,13 +445,7 @@ TEST(ServerIntegration, ClientWhoseLeaseExpiredConnectsAgain) {
       {LANGGROUND_CHILD_CLIENT_PATH, std::to_string(domain), std::to_string(server.id()), "1", "reconnect"}, &out);
   ASSERT_GE(child, 0);
   ChildGuard guard{child};
-  std::string output;
-  char buf[256];
-  while (output.find("READY") == std::string::npos) {
-    const ssize_t n = read(out, buf, sizeof buf);
-    if (n <= 0) break;
-    output.append(buf, static_cast<size_t>(n));
-  }
+  std::string output = read_output(out, "READY");
   ASSERT_NE(output.find("READY"), std::string::npos) << output;
   // Continued only once the server has reclaimed the stopped client's env.
   const auto deadline = std::chrono::steady_clock::now() + 15s;
@@ -447,7 +453,7 @@ TEST(ServerIntegration, ClientWhoseLeaseExpiredConnectsAgain) {
     std::this_thread::sleep_for(50ms);
   ASSERT_NE(server.log().find("lease expired"), std::string::npos) << server.log();
   ASSERT_EQ(kill(child, SIGCONT), 0);
-  for (ssize_t n; (n = read(out, buf, sizeof buf)) > 0;) output.append(buf, static_cast<size_t>(n));
+  output += read_output(out);
   close(out);
   int status = 0;
   ASSERT_EQ(waitpid(child, &status, 0), child);
@@ -481,19 +487,13 @@ TEST(ServerIntegration, StoppedAndContinuedTrainerWithEmbeddedServerGoesOn) {
   int out = -1;
   const pid_t child = spawn_piped({LANGGROUND_EMBEDDED_STEPPER_PATH, std::to_string(private_domain()), "4"}, &out);
   ASSERT_GE(child, 0);
-  std::string output;
-  char buf[256];
-  while (output.find("READY") == std::string::npos) {
-    const ssize_t n = read(out, buf, sizeof buf);
-    if (n <= 0) break;
-    output.append(buf, static_cast<size_t>(n));
-  }
+  std::string output = read_output(out, "READY");
   ASSERT_NE(output.find("READY"), std::string::npos) << output;
   std::this_thread::sleep_for(300ms);
   ASSERT_EQ(kill(child, SIGSTOP), 0);
   std::this_thread::sleep_for(1500ms);
   ASSERT_EQ(kill(child, SIGCONT), 0);
-  for (ssize_t n; (n = read(out, buf, sizeof buf)) > 0;) output.append(buf, static_cast<size_t>(n));
+  output += read_output(out);
   close(out);
   int status = 0;
   ASSERT_EQ(waitpid(child, &status, 0), child);
