@@ -2,7 +2,9 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
+#include <thread>
 #include <cstdio>
 
 #include "server/sim/scenario.h"
@@ -38,11 +40,25 @@ std::unique_ptr<Client> connect(const ConnectionOptions& o) {
   c.embedded_workers = o.server_workers;
   c.name = "langground-train";
   auto client = std::make_unique<Client>(c);
-  auto servers = client->wait_for_servers(1, std::chrono::seconds(20));
-  // Another process's server may share the domain: name this one's own when it has one.
+  std::vector<ServerInfo> servers = client->wait_for_servers(1, std::chrono::seconds(20));
   const ServerInfo* shown = &servers[0];
-  for (const ServerInfo& s : servers)
-    if (s.id == client->embedded_server_id()) shown = &s;
+  if (o.embedded) {
+    // Another process's server may share the domain: wait for this one's own status to name it.
+    const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(20);
+    for (;;) {
+      auto own = std::find_if(servers.begin(), servers.end(),
+                              [&](const ServerInfo& s) { return s.id == client->embedded_server_id(); });
+      if (own != servers.end()) {
+        shown = &*own;
+        break;
+      }
+      if (std::chrono::steady_clock::now() >= deadline)
+        throw TimeoutError("the embedded server's status did not arrive within 20 s on DDS domain " +
+                           std::to_string(c.domain));
+      std::this_thread::sleep_for(std::chrono::milliseconds(50));
+      servers = client->servers();
+    }
+  }
   std::fprintf(stderr, "%s server '%s' on DDS domain %d (%u workers)\n", o.embedded ? "embedded" : "using",
                shown->name.c_str(), c.domain, shown->workers);
   return client;
