@@ -7,6 +7,7 @@
 #include <thread>
 #include <cstdio>
 
+#include "server/service/private_domain.h"
 #include "server/sim/scenario.h"
 #include "trainer/cli_args.h"
 
@@ -32,9 +33,20 @@ ConnectionOptions connection_options(const ArgParser& args) {
   return o;
 }
 
+namespace {
+
+// An embedded server's domain, reserved once per process so that no other trainer or test on this
+// host shares it (the process's later embedded servers share it, as they always did).
+int embedded_domain() {
+  static const int domain = service::reserve_private_domain_pair(static_cast<unsigned>(::getpid()));
+  return domain;
+}
+
+}  // namespace
+
 std::unique_ptr<Client> connect(const ConnectionOptions& o) {
   ClientOptions c;
-  c.domain = o.domain >= 0 ? o.domain : (o.embedded ? 150 + static_cast<int>(::getpid() % 80) : 0);
+  c.domain = o.domain >= 0 ? o.domain : (o.embedded ? embedded_domain() : 0);
   c.profile_file = o.profile;
   c.embedded_server = o.embedded;
   c.embedded_workers = o.server_workers;

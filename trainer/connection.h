@@ -14,7 +14,7 @@ class ArgParser;
 
 struct ConnectionOptions {
   bool embedded = true;
-  int domain = -1;       // -1: embedded picks a private domain from the pid; remote uses 0
+  int domain = -1;       // -1: embedded reserves a private domain (20..219, once per process); remote uses 0
   std::string profile;   // Fast DDS XML for multi-host set-ups (remote only)
   int server_workers = 0;
 };

@@ -1,15 +1,13 @@
-// A DDS domain id private to this test process: derived from the pid, made unique among
-// concurrent test processes by holding a lock file for it. Also scrubs the environment variables
-// that would make Fast DDS leave loopback (a profile file, a discovery server).
+// A DDS domain id private to this test process (server/service/private_domain.h: unique among
+// concurrent langground processes by a lock file). Also scrubs the environment variables that
+// would make Fast DDS leave loopback (a profile file, a discovery server).
 #pragma once
 
-#include <fcntl.h>
-#include <sys/file.h>
 #include <unistd.h>
 
 #include <cstdlib>
-#include <stdexcept>
-#include <string>
+
+#include "server/service/private_domain.h"
 
 namespace langground::testing {
 
@@ -19,22 +17,11 @@ inline void scrub_dds_environment() {
   unsetenv("FASTRTPS_DEFAULT_PROFILES_FILE");
 }
 
-// Domains 20..219 are handed out; `offset` picks further ones for tests needing several.
+// Domains 20..219 are handed out in pairs, shared with trainers' embedded servers; `offset` picks
+// the pair's second domain for tests needing two.
 inline int private_domain(int offset = 0) {
   scrub_dds_environment();
-  static int base = -1;
-  if (base < 0) {
-    const int start = static_cast<int>(getpid() % 100) * 2;
-    for (int k = 0; k < 100 && base < 0; ++k) {
-      const int d = 20 + (start + 2 * k) % 200;  // pairs: d and d + 1
-      const std::string path = "/tmp/langground-test-domain-" + std::to_string(d) + ".lock";
-      const int fd = open(path.c_str(), O_CREAT | O_RDWR, 0666);
-      if (fd < 0) continue;
-      if (flock(fd, LOCK_EX | LOCK_NB) == 0) base = d;  // kept open (and locked) until exit
-      else close(fd);
-    }
-    if (base < 0) throw std::runtime_error("no free DDS test domain in 20..219");
-  }
+  static const int base = service::reserve_private_domain_pair(static_cast<unsigned>(getpid()));
   return base + offset;
 }
 

@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include "server/service/private_domain.h"
+
 namespace langground::service {
 namespace {
 
@@ -64,6 +66,25 @@ TEST(ServerOptions, BadValuesAreNamed) {
   expect_rejected({"--scenario-dir"}, "needs a value");
   expect_rejected({"--lease-ms", "5"}, "outside");
   expect_rejected({"--frobnicate"}, "--frobnicate");
+}
+
+}  // namespace
+}  // namespace langground::service
+
+namespace langground::service {
+namespace {
+
+// Each reservation holds its pair's lock until the process ends, so a second one (here, in the
+// same process; elsewhere, another trainer or test) gets another pair from the same hint.
+TEST(PrivateDomain, ReservedPairsAreDistinctAndInRange) {
+  const int a = reserve_private_domain_pair(7);
+  const int b = reserve_private_domain_pair(7);
+  EXPECT_NE(a, b);
+  for (int d : {a, b}) {
+    EXPECT_GE(d, kPrivateDomainFirst);
+    EXPECT_LE(d + 1, kPrivateDomainFirst + 2 * kPrivateDomainPairs - 1);
+    EXPECT_EQ((d - kPrivateDomainFirst) % 2, 0) << d;
+  }
 }
 
 }  // namespace

@@ -12,8 +12,7 @@ namespace langground::trainer::testing {
 
 inline std::unique_ptr<Client> connect_embedded_for_test() {
   ConnectionOptions o;
-  o.embedded = true;
-  o.domain = 100 + int(::getpid() % 100);
+  o.embedded = true;  // domain -1: a reserved private one, as a trainer gets
   return connect(o);
 }
 
