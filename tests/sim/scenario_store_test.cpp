@@ -26,6 +26,34 @@ std::string read(const std::string& path) {
   return b.str();
 }
 
+// The benchmark's JSON document under another name.
+std::string benchmark_named(const ScenarioStore& store, const std::string& name) {
+  std::string doc = store.get_json("benchmark");
+  doc.replace(doc.find("\"name\": \"benchmark\""), 19, "\"name\": \"" + name + "\"");
+  return doc;
+}
+
+// The message of an edit the store refuses (a failure, and "", if it accepts it).
+std::string refusal(ScenarioStore& store, const std::string& name,
+                    const std::vector<std::pair<std::string, std::string>>& edits) {
+  try {
+    store.set_fields(name, edits);
+  } catch (const std::invalid_argument& e) {
+    return e.what();
+  }
+  ADD_FAILURE() << "the edit of '" << name << "' was accepted";
+  return "";
+}
+
+// The same on a fresh copy of the benchmark, which the refusal leaves at version 1.
+std::string refusal_of_a_copy(const std::vector<std::pair<std::string, std::string>>& edits) {
+  ScenarioStore store;
+  store.create_copy("copy", "benchmark");
+  const std::string m = refusal(store, "copy", edits);
+  EXPECT_EQ(store.get("copy")->version, 1);
+  return m;
+}
+
 TEST(ScenarioStore, BenchmarkIsBuiltInAndReadOnly) {
   ScenarioStore store;
   auto list = store.list();
@@ -54,19 +82,13 @@ TEST(ScenarioStore, CopyEditAndVersioning) {
 TEST(ScenarioStore, RejectedEditChangesNothingAndNamesEveryProblem) {
   ScenarioStore store;
   store.create_copy("s", "benchmark");
-  try {
-    store.set_fields("s", {{"episode.max_steps", "0"}, {"room.light_level", "400"}});
-    FAIL();
-  } catch (const std::invalid_argument& e) {
-    const std::string m = e.what();
+  {
+    const std::string m = refusal(store, "s", {{"episode.max_steps", "0"}, {"room.light_level", "400"}});
     EXPECT_NE(m.find("episode.max_steps = 0"), std::string::npos) << m;
     EXPECT_NE(m.find("room.light_level = 400"), std::string::npos) << m;
   }
-  try {
-    store.set_fields("s", {{"no.such.field", "1"}, {"episode.max_steps", "\"ten\""}});
-    FAIL();
-  } catch (const std::invalid_argument& e) {
-    const std::string m = e.what();
+  {
+    const std::string m = refusal(store, "s", {{"no.such.field", "1"}, {"episode.max_steps", "\"ten\""}});
     EXPECT_NE(m.find("no field 'no'"), std::string::npos) << m;
     EXPECT_NE(m.find("expected a number"), std::string::npos) << m;
   }
@@ -76,9 +98,8 @@ TEST(ScenarioStore, RejectedEditChangesNothingAndNamesEveryProblem) {
 
 TEST(ScenarioStore, NewClassAndInstructionByDocument) {
   ScenarioStore store;
-  std::string doc = store.get_json("benchmark");
-  // Rename and add an instruction that targets an existing class.
-  doc.replace(doc.find("\"name\": \"benchmark\""), 19, "\"name\": \"mine\"");
+  // Renamed, with an instruction added that targets an existing class.
+  std::string doc = benchmark_named(store, "mine");
   const std::string anchor = "\"train\": [";
   doc.insert(doc.find(anchor) + anchor.size(),
              "{\"text\": \"Go to the blue skullkey now\", \"targets\": [\"BlueSkull\"]},");
@@ -159,12 +180,8 @@ TEST(ScenarioStore, NoSpellingOfAKeyRenamesOrReplacesTheScenario) {
     const std::string value = key.find("version") != std::string::npos ? "7"
                               : key.empty()                             ? store.get_json("benchmark")
                                                                         : "../../tmp/escaped";
-    try {
-      store.set_fields("c", {{key, value}});
-      ADD_FAILURE() << "key '" << key << "' was accepted";
-    } catch (const std::invalid_argument& e) {
-      EXPECT_NE(std::string(e.what()).find("'" + key + "'"), std::string::npos) << e.what();
-    }
+    const std::string m = refusal(store, "c", {{key, value}});
+    EXPECT_NE(m.find("'" + key + "'"), std::string::npos) << "key '" << key << "': " << m;
   }
   EXPECT_THROW(store.set_fields("c", {{".name", "benchmark"}}), std::invalid_argument);
   EXPECT_EQ(store.get("c")->version, 1);
@@ -179,19 +196,10 @@ TEST(ScenarioStore, NoSpellingOfAKeyRenamesOrReplacesTheScenario) {
 TEST(ScenarioStore, NumbersOutOfRangeAreRefusedWithTheirKey) {
   ScenarioStore store;
   store.create_copy("n", "benchmark");
-  try {
-    store.set_fields("n", {{"episode.max_steps", "4294967306"}});
-    FAIL();
-  } catch (const std::invalid_argument& e) {
-    EXPECT_NE(std::string(e.what()).find("episode.max_steps: 4294967306 is out of range"), std::string::npos) << e.what();
-  }
-  try {
-    store.set_fields("n", {{"rewards.wrong", "1e400"}, {"room.light_level", "400"}});
-    FAIL();
-  } catch (const std::invalid_argument& e) {
-    EXPECT_NE(std::string(e.what()).find("rewards.wrong = 1e400: the number is out of range"), std::string::npos)
-        << e.what();
-  }
+  const std::string wrapped = refusal(store, "n", {{"episode.max_steps", "4294967306"}});
+  EXPECT_NE(wrapped.find("episode.max_steps: 4294967306 is out of range"), std::string::npos) << wrapped;
+  const std::string huge = refusal(store, "n", {{"rewards.wrong", "1e400"}, {"room.light_level", "400"}});
+  EXPECT_NE(huge.find("rewards.wrong = 1e400: the number is out of range"), std::string::npos) << huge;
   EXPECT_EQ(store.get("n")->max_steps, 30);
   std::string doc = store.get_json("n");
   doc.replace(doc.find("\"version\": 1"), 12, "\"version\": 2147483647");
@@ -204,37 +212,22 @@ TEST(ScenarioStore, NumbersOutOfRangeAreRefusedWithTheirKey) {
 // Two points need the region's diagonal: a 60 x 60 region cannot hold spacing 90, though the
 // area bound (discs under 0.6 of the region grown by the spacing) lets it pass.
 TEST(ScenarioStore, APoissonRegionShorterThanItsSpacingIsRefused) {
-  ScenarioStore store;
-  store.create_copy("tight", "benchmark");
-  try {
-    store.set_fields("tight", {{"layouts.hard.object_count", "1"},
-                               {"layouts.hard.poisson.x_range", "[100, 160]"},
-                               {"layouts.hard.poisson.y_range", "[400, 460]"},
-                               {"layouts.hard.poisson.min_spacing", "90"}});
-    FAIL();
-  } catch (const std::invalid_argument& e) {
-    EXPECT_NE(std::string(e.what()).find("diagonal"), std::string::npos) << e.what();
-  }
-  EXPECT_EQ(store.get("tight")->version, 1);
+  const std::string m = refusal_of_a_copy({{"layouts.hard.object_count", "1"},
+                                           {"layouts.hard.poisson.x_range", "[100, 160]"},
+                                           {"layouts.hard.poisson.y_range", "[400, 460]"},
+                                           {"layouts.hard.poisson.min_spacing", "90"}});
+  EXPECT_NE(m.find("diagonal"), std::string::npos) << m;
 }
 
 // Heights, headings and sizes are bounded: none reaches the renderer or the superlative rule's
 // size arithmetic (size + 100) in a form they cannot handle.
 TEST(ScenarioStore, RoomHeightsHeadingsAndSizesAreBounded) {
-  ScenarioStore store;
-  store.create_copy("far", "benchmark");
-  try {
-    store.set_fields("far", {{"room.floor_z", "-1e308"},
-                             {"room.ceiling_z", "1e308"},
-                             {"layouts.easy.agent_angles_deg", "[0, 1e30]"},
-                             {"classes[0].size", "2147483647"}});
-    FAIL();
-  } catch (const std::invalid_argument& e) {
-    const std::string m = e.what();
-    for (const char* field : {"room.floor_z", "room.ceiling_z", "layouts.easy.agent_angles_deg", "classes[0].size"})
-      EXPECT_NE(m.find(field), std::string::npos) << field << " in " << m;
-  }
-  EXPECT_EQ(store.get("far")->version, 1);
+  const std::string m = refusal_of_a_copy({{"room.floor_z", "-1e308"},
+                                           {"room.ceiling_z", "1e308"},
+                                           {"layouts.easy.agent_angles_deg", "[0, 1e30]"},
+                                           {"classes[0].size", "2147483647"}});
+  for (const char* field : {"room.floor_z", "room.ceiling_z", "layouts.easy.agent_angles_deg", "classes[0].size"})
+    EXPECT_NE(m.find(field), std::string::npos) << field << " in " << m;
 }
 
 // A scenario file that failed to load keeps its name: creating or applying that name would
@@ -250,8 +243,7 @@ TEST(ScenarioStore, AFileThatFailedToLoadIsNotOverwritten) {
   } catch (const ScenarioExists& e) {
     EXPECT_NE(std::string(e.what()).find("failed to load"), std::string::npos) << e.what();
   }
-  std::string doc = store.get_json("benchmark");
-  doc.replace(doc.find("\"name\": \"benchmark\""), 19, "\"name\": \"typo\"");
+  std::string doc = benchmark_named(store, "typo");
   EXPECT_THROW(store.apply_json(doc), ScenarioExists);
   EXPECT_EQ(read(dir + "/typo.json"), "{ \"name\": \"typo\", oops");
   std::system(("rm -rf " + dir).c_str());
@@ -266,8 +258,7 @@ TEST(ScenarioStore, ANameMadeAgainContinuesItsVersions) {
   store.remove("again");
   EXPECT_EQ(store.create_copy("again", "benchmark")->version, 3);
   store.remove("again");
-  std::string doc = store.get_json("benchmark");
-  doc.replace(doc.find("\"name\": \"benchmark\""), 19, "\"name\": \"again\"");
+  std::string doc = benchmark_named(store, "again");
   EXPECT_EQ(store.apply_json(doc)->version, 4);
 }
 
