@@ -24,10 +24,7 @@ const ClientOptions& Client::options() const { return core_->options(); }
 uint64_t Client::embedded_server_id() const { return core_->embedded_server_id(); }
 
 Env Client::make_env(const EnvOptions& o) {
-  // The embedded server is the natural target when no server is named.
-  uint64_t wanted = o.server_id;
-  if (wanted == 0 && core_->embedded_server_id() != 0) wanted = core_->embedded_server_id();
-  const uint64_t server = core_->choose_server(wanted);
+  const uint64_t server = core_->choose_server(o.server_id);
   wire::Request req;
   req.kind(wire::REQUEST_CREATE_ENV);
   wire::CreateEnvArgs& a = req.create();
@@ -44,20 +41,7 @@ Env Client::make_env(const EnvOptions& o) {
   const std::string what = "creating a " + std::to_string(o.width) + "x" + std::to_string(o.height) + " '" +
                            o.scenario + "' env (" + o.difficulty + ", " + o.split + ", seed " +
                            std::to_string(o.seed) + ")";
-  for (int attempt = 0;; ++attempt) {
-    detail::Call call;
-    call.control = &reply;
-    core_->send(req, call, server);
-    try {
-      core_->wait(call, what, core_->options().request_timeout);
-      break;
-    } catch (const ServerError& e) {
-      // The server had expired this client's lease before a heartbeat could say so: the failed
-      // call forgot the session, so one more try handshakes again.
-      if (e.code() != ErrorCode::kNotConnected || attempt > 0) throw;
-      core_->handshake(server);
-    }
-  }
+  core_->call(req, reply, server, what);
 
   auto st = std::make_unique<detail::EnvState>();
   st->core = core_;

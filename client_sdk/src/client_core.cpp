@@ -301,6 +301,7 @@ long free_capacity(const ServerInfo& s) { return static_cast<long>(s.capacity) -
 }  // namespace
 
 uint64_t ClientCore::choose_server(uint64_t server_id) {
+  if (server_id == 0 && embedded_) server_id = embedded_->id();  // the natural target when none is named
   if (server_id == 0) {
     auto list = wait_for_servers(1, options_.connect_timeout);
     // A server of another protocol version only when there is no other (its handshake then says why).
@@ -396,6 +397,23 @@ void ClientCore::send(wire::Request& req, Call& call, uint64_t server_id) {
     std::lock_guard<std::mutex> lock(mutex_);
     calls_.erase(std::remove(calls_.begin(), calls_.end(), &call), calls_.end());
     throw Error("could not send a request to " + server_text(server_id));
+  }
+}
+
+void ClientCore::call(wire::Request& req, wire::Reply& reply, uint64_t server_id, const std::string& what) {
+  for (int attempt = 0;; ++attempt) {
+    Call c;
+    c.control = &reply;
+    send(req, c, server_id);
+    try {
+      wait(c, what, options_.request_timeout);
+      return;
+    } catch (const ServerError& e) {
+      // The server had expired this client's lease before a heartbeat could say so: the failed
+      // call forgot the session, so one more try handshakes again.
+      if (e.code() != ErrorCode::kNotConnected || attempt > 0) throw;
+      handshake(server_id);
+    }
   }
 }
 

@@ -60,8 +60,8 @@ class ClientCore : public eprosima::fastdds::dds::DataReaderListener {
 
   std::vector<ServerInfo> servers() const;
   std::vector<ServerInfo> wait_for_servers(size_t count, std::chrono::milliseconds timeout);
-  // Picks a server (0: the one of this protocol version with the most free capacity) and makes
-  // sure it is handshaken.
+  // Picks a server (0: the embedded one when there is one, else the one of this protocol version
+  // with the most free capacity) and makes sure it is handshaken.
   uint64_t choose_server(uint64_t server_id);
   void handshake(uint64_t server_id);
   std::string server_text(uint64_t server_id) const;
@@ -74,6 +74,10 @@ class ClientCore : public eprosima::fastdds::dds::DataReaderListener {
   // again (the server expired this client's lease, e.g. after the process was stopped).
   void wait(Call& call, const std::string& what, std::chrono::milliseconds timeout,
             uint64_t env_id = 0);
+  // One request, its whole reply into `reply`: send and wait, handshaking again and retrying once
+  // when the server no longer knows this client (it refused, so nothing was done). For requests
+  // that need no env of the old session: creates and scenario commands.
+  void call(wire::Request& req, wire::Reply& reply, uint64_t server_id, const std::string& what);
   // Unregisters a sent call that will not be waited for; no reply writes into it afterwards.
   void forget(Call& call);
   // Where envs of a VectorEnv go: the servers of this protocol version with free capacity (all

@@ -11,17 +11,13 @@ namespace {
 wire::Reply scenario_call(detail::ClientCore& core, uint64_t server_id, wire::RequestKind kind,
                           const std::string& what,
                           const std::function<void(wire::ScenarioArgs&)>& fill) {
-  if (server_id == 0 && core.embedded_server_id() != 0) server_id = core.embedded_server_id();
   const uint64_t server = core.choose_server(server_id);
   wire::Request req;
   req.kind(kind);
   req.scenario().editor_token(core.options().editor_token);
   fill(req.scenario());
   wire::Reply reply;
-  detail::Call call;
-  call.control = &reply;
-  core.send(req, call, server);
-  core.wait(call, what, core.options().request_timeout);
+  core.call(req, reply, server, what);
   return reply;
 }
 
