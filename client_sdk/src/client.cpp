@@ -56,6 +56,7 @@ Env Client::make_env(const EnvOptions& o) {
   st->spec.difficulty = s.difficulty();
   st->spec.split = s.split();
   st->spec.render_backend = s.render_backend();
+  st->spec.scenario_version = s.scenario_version();
   st->request.kind(wire::REQUEST_STEP);
   st->request.envs().resize(1);
   st->request.envs()[0].env_id(st->env_id);

@@ -78,6 +78,8 @@ void take_observation(wire::Observation& o, StepResult& out) {
   out.info.success = o.success();
   out.info.reached_slot = o.reached_slot();
   out.info.episode = o.episode();
+  out.info.scenario_version = o.scenario_version();
+  out.info.max_steps = static_cast<int>(o.max_steps());
   const wire::GroundTruth& t = o.truth();
   GroundTruth& g = out.info.truth;
   g.agent_x = t.agent().x();

@@ -16,6 +16,8 @@ void fill_observation(EnvSession& s, wire::Observation& obs) {
   obs.instruction() = s.env.instruction().text;
   obs.step(st.step);
   obs.episode(s.episodes);
+  obs.scenario_version(static_cast<uint32_t>(s.env.scenario().version));
+  obs.max_steps(static_cast<uint32_t>(s.env.scenario().max_steps));
   auto& truth = obs.truth();
   truth.agent().x(st.agent.x);
   truth.agent().y(st.agent.y);

@@ -36,7 +36,7 @@ struct EnvSession {
 };
 
 // Renders the env's current state into obs (reusing obs's buffers) and fills the instruction,
-// step counter and ground truth. reward/flags are set by the caller.
+// step counter, scenario version, step limit and ground truth. reward/flags are set by the caller.
 void fill_observation(EnvSession& session, wire::Observation& obs);
 
 }  // namespace langground::service

@@ -28,6 +28,7 @@ void Server::Impl::begin(wire::Reply& r, uint64_t client, uint64_t seq, uint32_t
   r.message().clear();
   r.protocol_version(wire::PROTOCOL_VERSION);
   r.env_id(env_id);
+  clear_spec(r.spec());
 }
 
 void Server::Impl::send(wire::Reply& r, const SampleIdentity& rid) {

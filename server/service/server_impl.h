@@ -81,6 +81,21 @@ inline void clear_observation(wire::Observation& obs) {
   obs.success(false);
   obs.reached_slot(-1);
   obs.truth().objects().clear();
+  obs.scenario_version(0);
+  obs.max_steps(0);
+}
+
+// An error or step reply sent from a buffer that last carried a create's spec must not repeat it.
+inline void clear_spec(wire::EnvSpec& spec) {
+  spec.width(0);
+  spec.height(0);
+  spec.num_actions(0);
+  spec.max_steps(0);
+  spec.scenario().clear();
+  spec.difficulty().clear();
+  spec.split().clear();
+  spec.render_backend().clear();
+  spec.scenario_version(0);
 }
 
 inline std::string env_text(uint64_t env_id) { return "env " + std::to_string(env_id); }

@@ -280,6 +280,7 @@ void Server::Impl::do_create(Worker& w, Task& t) {
   spec.difficulty() = job.difficulty;
   spec.split() = job.split;
   spec.render_backend() = job.backend_name;
+  spec.scenario_version(static_cast<uint32_t>(job.scenario->version));
   send(r, t.request_id);
 }
 

@@ -226,41 +226,40 @@ TEST(ScenarioIntegration, RunningEpisodeKeepsItsVersionResetAdoptsTheNewest) {
   EXPECT_EQ(client.create_scenario("short", "benchmark", server.id()).version, 1);
   Env env = client.make_env(env_on("short", server.id()));
   EXPECT_EQ(env.spec().max_steps, 30);
-  env.reset(11);
+  EXPECT_EQ(env.spec().scenario_version, 1u);
+  StepResult r = env.reset(11);
+  EXPECT_EQ(r.info.scenario_version, 1u);
+  EXPECT_EQ(r.info.max_steps, 30);
   for (int i = 0; i < 5; ++i) ASSERT_FALSE(env.step(0).done());  // turning never reaches anything
   EXPECT_EQ(client.set_scenario("short", {{"episode.max_steps", "8"}}, server.id()).version, 2);
+  // Steps to the episode's end, turning; every step reports the version and limit it runs on.
+  auto steps_to_end = [&](int taken, uint32_t version, int limit) {
+    do {
+      r = env.step(0);
+      ++taken;
+      EXPECT_EQ(r.info.scenario_version, version) << "step " << taken;
+      EXPECT_EQ(r.info.max_steps, limit) << "step " << taken;
+    } while (!r.done() && taken < 40);
+    EXPECT_TRUE(r.truncated);
+    return taken;
+  };
   // This episode keeps the limit it started with: 30 steps, not 8.
-  int steps = 5;
-  StepResult r;
-  do {
-    r = env.step(0);
-    ++steps;
-  } while (!r.done() && steps < 40);
-  EXPECT_TRUE(r.truncated);
-  EXPECT_EQ(steps, 30);
+  EXPECT_EQ(steps_to_end(5, 1, 30), 30);
   // The next episode runs on version 2.
-  env.reset(12);
-  steps = 0;
-  do {
-    r = env.step(0);
-    ++steps;
-  } while (!r.done() && steps < 40);
-  EXPECT_TRUE(r.truncated);
-  EXPECT_EQ(steps, 8);
+  r = env.reset(12);
+  EXPECT_EQ(r.info.scenario_version, 2u);
+  EXPECT_EQ(steps_to_end(0, 2, 8), 8);
   // A deleted scenario: the env keeps the version it has; new envs cannot be made on it.
   client.delete_scenario("short", server.id());
-  env.reset(13);
-  steps = 0;
-  do {
-    r = env.step(0);
-    ++steps;
-  } while (!r.done() && steps < 40);
-  EXPECT_EQ(steps, 8);
+  r = env.reset(13);
+  EXPECT_EQ(r.info.scenario_version, 2u);
+  EXPECT_EQ(steps_to_end(0, 2, 8), 8);
   expect_server_error([&] { client.make_env(env_on("short", server.id())); },
                       ErrorCode::kInvalidArgument, {"unknown scenario 'short'", "'benchmark'"});
   // An env on the benchmark never changes.
   Env bench = client.make_env(env_on("benchmark", server.id()));
   EXPECT_EQ(bench.spec().max_steps, 30);
+  EXPECT_EQ(bench.spec().scenario_version, 1u);
 }
 
 TEST(ScenarioIntegration, EveryValidationRuleNamesTheFieldWhileOthersAreServed) {

@@ -10,7 +10,7 @@
 namespace langground {
 
 // The wire protocol version this SDK speaks.
-constexpr uint32_t kProtocolVersion = 3;
+constexpr uint32_t kProtocolVersion = 4;
 
 // What a server publishes about itself.
 struct ServerInfo {
@@ -58,6 +58,7 @@ struct EnvSpec {
   int num_actions = 0;  // actions are 0..num_actions-1 (0 turn left, 1 turn right, 2 forward)
   int max_steps = 0;
   std::string scenario, difficulty, split, render_backend;
+  uint32_t scenario_version = 0;  // at create; an edit reaches the env at a reset (StepInfo has it)
 };
 
 struct ObjectTruth {
@@ -87,6 +88,11 @@ struct StepInfo {
   // describes the next episode, so the slot indexes the finished episode's objects.
   int reached_slot = -1;
   uint64_t episode = 0;  // episodes this env has started
+  // The version of the scenario this episode runs on, and its step limit. A reset adopts the
+  // newest version; an env whose newest version the server cannot draw or lay out stays on the
+  // one it has (compare with Client::list_scenarios to notice).
+  uint32_t scenario_version = 0;
+  int max_steps = 0;
   GroundTruth truth;
 };
 
