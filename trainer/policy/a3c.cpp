@@ -270,6 +270,9 @@ void A3CTrainer::Impl::run_worker(int w, EnvBatch& envs) {
   std::vector<double> episode_return(E, 0.0);
   std::vector<EpisodeRecord> finished;
   const std::vector<StepResult>* obs = nullptr;
+  // The features of *obs: each observation is encoded once, and the features of a step's result
+  // serve the next step, the bootstrap and the next rollout's first step.
+  at::Tensor feats;
   RecurrentState state;
   at::Generator gen = at::detail::createCPUGenerator(0);
   int64_t segment = -1;
@@ -297,6 +300,7 @@ void A3CTrainer::Impl::run_worker(int w, EnvBatch& envs) {
                                   ? static_cast<uint64_t>(segment)
                                   : mix_seed(static_cast<uint64_t>(segment), 0x5EED, static_cast<uint64_t>(my_updates));
       obs = &envs.reset(mix_seed(cfg.seed, w + 1, stream));
+      feats = policy_features(*obs, encoder.get());
       gen = at::detail::createCPUGenerator(mix_seed(cfg.seed, w + 101, stream));
       state = local->initial_state(E);
       std::fill(episode_return.begin(), episode_return.end(), 0.0);
@@ -330,9 +334,6 @@ void A3CTrainer::Impl::run_worker(int w, EnvBatch& envs) {
     at::Tensor ins_all = local->embed_instructions(table.tokens(), table.lengths());
     RolloutTerms terms;
     finished.clear();
-    // Each observation is encoded once: the features of the step's result serve the next step
-    // (or the bootstrap) too.
-    at::Tensor feats = policy_features(*obs, encoder.get());
     local->begin_rollout(T, E);
     for (int t = 0; t < T; ++t) {
       if (ins_all.size(0) < table.size()) ins_all = local->embed_instructions(table.tokens(), table.lengths());

@@ -67,7 +67,8 @@ class PolicyNet : public torch::nn::Module {
 
 std::shared_ptr<PolicyNet> make_policy(const PolicyConfig& config);
 
-// Copies every parameter and buffer of `from` into `to` (same architecture).
+// Copies every parameter of `from` into `to` (same architecture). Buffers are not copied: neither
+// policy has any (a batch norm's running statistics would need copying too).
 void copy_parameters(PolicyNet& to, const PolicyNet& from);
 
 }  // namespace langground::trainer
