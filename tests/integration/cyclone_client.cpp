@@ -33,6 +33,9 @@ struct Got {
   int32_t step = 0;
   double reward = 0;
   bool done = false;
+  uint32_t spec_max_steps = 0, spec_scenario_version = 0;  // a create's spec (empty otherwise)
+  std::string spec_scenario;
+  uint32_t scenario_version = 0, max_steps = 0;  // of the observation's episode
 };
 
 struct Peer {
@@ -65,6 +68,11 @@ struct Peer {
         got.step = r->obs.step;
         got.reward = r->obs.reward;
         got.done = r->obs.terminated || r->obs.truncated;
+        got.spec_max_steps = r->spec.max_steps;
+        got.spec_scenario_version = r->spec.scenario_version;
+        got.spec_scenario = r->spec.scenario ? r->spec.scenario : "";
+        got.scenario_version = r->obs.scenario_version;
+        got.max_steps = r->obs.max_steps;
       }
       if (n > 0) dds_return_loan(reader, samples, n);
       if (!got.arrived) std::this_thread::sleep_for(std::chrono::milliseconds(1));
@@ -132,6 +140,10 @@ int main(int argc, char** argv) {
   req.create.height = 32;
   got = peer.call(req, 10000);
   if (!got.arrived || got.error != langground_wire_ERROR_NONE) return fail("create failed: " + got.message);
+  if (got.spec_scenario != "benchmark" || got.spec_max_steps != 30 || got.spec_scenario_version != 1)
+    return fail("create's spec: scenario '" + got.spec_scenario + "' version " +
+                std::to_string(got.spec_scenario_version) + ", " + std::to_string(got.spec_max_steps) +
+                " steps (expected 'benchmark' version 1, 30 steps)");
   const uint64_t env_id = got.env_id;
 
   langground_wire_EnvCommand cmd;
@@ -145,6 +157,9 @@ int main(int argc, char** argv) {
   got = peer.call(req, 10000);
   if (!got.arrived || got.error != langground_wire_ERROR_NONE) return fail("reset failed: " + got.message);
   if (got.rgb_bytes != 32 * 32 * 3 || got.width != 32) return fail("reset frame has the wrong size");
+  if (got.scenario_version != 1 || got.max_steps != 30)
+    return fail("reset: scenario version " + std::to_string(got.scenario_version) + ", " +
+                std::to_string(got.max_steps) + " steps (expected version 1, 30 steps)");
   cmd.reset = false;
   int steps = 0;
   double total = 0;
@@ -168,6 +183,10 @@ int main(int argc, char** argv) {
   if (!got.arrived || got.error != langground_wire_ERROR_INVALID_ACTION ||
       got.message.find("action 9") == std::string::npos)
     return fail("an invalid action was not rejected in words: " + got.message);
+  // The error goes out from the buffer that carried the create's reply; it must not repeat its spec.
+  if (!got.spec_scenario.empty() || got.spec_max_steps != 0)
+    return fail("an error reply repeats the create's spec: scenario '" + got.spec_scenario + "', " +
+                std::to_string(got.spec_max_steps) + " steps");
 
   req.kind = langground_wire_REQUEST_CLOSE_ENV;
   got = peer.call(req, 10000);
