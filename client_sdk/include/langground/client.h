@@ -49,7 +49,8 @@ class Client {
   // when the server speaks another protocol version.
   void handshake(uint64_t server_id);
 
-  // Creates an env on options.server_id (0: the known server with the most free capacity).
+  // Creates an env on options.server_id (0: the client's embedded server if it has one, else the
+  // known server of this protocol version with the most free capacity).
   Env make_env(const EnvOptions& options);
 
   // Scenarios on a server (server_id 0: as for make_env). Errors are ServerError with the

@@ -50,7 +50,8 @@ struct EnvOptions {
   int height = 64;
   std::string render_backend = "software";  // software | egl
   std::optional<double> living_reward;      // unset: the scenario's
-  uint64_t server_id = 0;                   // 0: the server with the most free capacity
+  uint64_t server_id = 0;                   // 0: the embedded server if any, else the one with
+                                            // the most free capacity
 };
 
 struct EnvSpec {
