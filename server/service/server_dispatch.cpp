@@ -29,6 +29,8 @@ void Server::Impl::begin(wire::Reply& r, uint64_t client, uint64_t seq, uint32_t
   r.protocol_version(wire::PROTOCOL_VERSION);
   r.env_id(env_id);
   clear_spec(r.spec());
+  r.server_name().clear();  // a handshake's, on the buffer it shares with error replies
+  r.lease_ms(0);
 }
 
 void Server::Impl::send(wire::Reply& r, const SampleIdentity& rid) {

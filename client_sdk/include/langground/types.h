@@ -89,9 +89,10 @@ struct StepInfo {
   // describes the next episode, so the slot indexes the finished episode's objects.
   int reached_slot = -1;
   uint64_t episode = 0;  // episodes this env has started
-  // The version of the scenario this episode runs on, and its step limit. A reset adopts the
-  // newest version; an env whose newest version the server cannot draw or lay out stays on the
-  // one it has (compare with Client::list_scenarios to notice).
+  // The version of the scenario this episode runs on, and its step limit (after an auto-reset, as
+  // `truth`, the new episode's). A reset adopts the newest version; an env whose newest version
+  // the server cannot draw or lay out stays on the one it has (compare with
+  // Client::list_scenarios to notice).
   uint32_t scenario_version = 0;
   int max_steps = 0;
   GroundTruth truth;
