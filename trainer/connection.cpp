@@ -15,7 +15,7 @@ namespace langground::trainer {
 
 void add_connection_flags(ArgParser& args) {
   args.flag("server", "embedded|remote", "start a server in this process, or use running ones", "embedded")
-      .flag("domain", "N", "DDS domain id (0..232); embedded default: a private one from the pid", "-1")
+      .flag("domain", "N", "DDS domain id (0..232); embedded default: a free private one in 20..219, reserved for this process", "-1")
       .flag("profile", "FILE", "Fast DDS XML profile for multi-host set-ups (remote only)", "")
       .flag("server-workers", "N", "embedded server's worker threads (0: one per core)", "0");
 }

@@ -68,12 +68,6 @@ TEST(ServerOptions, BadValuesAreNamed) {
   expect_rejected({"--frobnicate"}, "--frobnicate");
 }
 
-}  // namespace
-}  // namespace langground::service
-
-namespace langground::service {
-namespace {
-
 // Each reservation holds its pair's lock until the process ends, so a second one (here, in the
 // same process; elsewhere, another trainer or test) gets another pair from the same hint.
 TEST(PrivateDomain, ReservedPairsAreDistinctAndInRange) {
