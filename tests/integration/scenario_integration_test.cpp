@@ -262,6 +262,48 @@ TEST(ScenarioIntegration, RunningEpisodeKeepsItsVersionResetAdoptsTheNewest) {
   EXPECT_EQ(bench.spec().scenario_version, 1u);
 }
 
+// With auto-reset the step that ends an episode already carries the next one's first observation:
+// its version and step limit must be the new episode's (as its truth is), the flags and reward the
+// finished one's.
+TEST(ScenarioIntegration, AutoResetStepCarriesTheNewEpisodesVersionAndLimit) {
+  const int domain = private_domain();
+  ServerProcess server(kServer, domain, {"--allow-edit", "--status-ms", "200"});
+  Client client(client_options(domain));
+  EXPECT_EQ(client.create_scenario("short", "benchmark", server.id()).version, 1);
+  VectorEnv venv(client, {env_on("short", server.id(), 1), env_on("short", server.id(), 2)});
+  std::vector<uint64_t> first_episode;
+  for (const StepResult& r : venv.reset(21)) {
+    EXPECT_EQ(r.info.scenario_version, 1u);
+    EXPECT_EQ(r.info.max_steps, 30);
+    first_episode.push_back(r.info.episode);
+  }
+  const std::vector<int> turn(venv.size(), 0);  // turning never reaches anything
+  for (int t = 1; t <= 5; ++t)
+    for (const StepResult& r : venv.step(turn)) ASSERT_FALSE(r.done()) << "step " << t;
+  EXPECT_EQ(client.set_scenario("short", {{"episode.max_steps", "8"}}, server.id()).version, 2);
+  // Steps 6..29 stay on version 1; step 30 ends the episode and starts one on version 2; that one
+  // ends 8 steps later (step 38) and the next starts on version 2 again.
+  for (int t = 6; t <= 38; ++t) {
+    const std::vector<StepResult>& rs = venv.step(turn);
+    for (size_t i = 0; i < rs.size(); ++i) {
+      const StepResult& r = rs[i];
+      const bool ends = t == 30 || t == 38;
+      ASSERT_EQ(r.done(), ends) << "env " << i << ", step " << t;
+      const bool new_episode = t >= 30;
+      EXPECT_EQ(r.info.scenario_version, new_episode ? 2u : 1u) << "env " << i << ", step " << t;
+      EXPECT_EQ(r.info.max_steps, new_episode ? 8 : 30) << "env " << i << ", step " << t;
+      if (ends) {
+        EXPECT_TRUE(r.truncated) << "env " << i << ", step " << t;
+        EXPECT_FALSE(r.terminated) << "env " << i << ", step " << t;
+        EXPECT_EQ(r.observation.step, 0) << "env " << i << ", step " << t;
+        EXPECT_EQ(r.info.episode, first_episode[i] + (t == 30 ? 1 : 2)) << "env " << i << ", step " << t;
+      } else {
+        EXPECT_EQ(r.observation.step, t < 30 ? t : t - 30) << "env " << i << ", step " << t;
+      }
+    }
+  }
+}
+
 TEST(ScenarioIntegration, EveryValidationRuleNamesTheFieldWhileOthersAreServed) {
   const int domain = private_domain();
   ServerProcess server(kServer, domain, {"--allow-edit", "--status-ms", "200"});
