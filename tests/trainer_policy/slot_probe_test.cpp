@@ -154,5 +154,25 @@ TEST(SlotProbe, ConvNetworkRejectsFramesOfAnotherShape) {
   EXPECT_THROW(probe.score(as_float), std::invalid_argument);
 }
 
+TEST(LatentSpread, CountsTheDimensionsThatVaryAcrossFrames) {
+  // Column 0 constant (collapsed), 1 std 0.05 (below the threshold), 2 std 0.5, 3 std 2.
+  const at::Tensor base = torch::tensor({-1.0, 1.0}, torch::kFloat32).repeat({50}).unsqueeze(1);
+  const at::Tensor features = torch::cat({torch::full_like(base, 0.3), 0.05 * base, 0.5 * base + 7, 2 * base}, 1);
+  const LatentSpread s = latent_spread(features);
+  EXPECT_EQ(s.dims, 4);
+  EXPECT_EQ(s.active, 2);
+  EXPECT_NEAR(s.min_active_std, 0.5, 1e-6);
+  EXPECT_NEAR(s.max_std, 2.0, 1e-6);
+  EXPECT_EQ(latent_spread(features, 0.01).active, 3);
+  EXPECT_EQ(latent_spread(features, 5.0).active, 0);
+  EXPECT_EQ(latent_spread(features, 5.0).min_active_std, 0.0);
+  try {
+    latent_spread(features.slice(0, 0, 1));
+    ADD_FAILURE() << "one row has no spread";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("1 rows"), std::string::npos) << e.what();
+  }
+}
+
 }  // namespace
 }  // namespace langground::trainer

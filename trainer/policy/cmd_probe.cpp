@@ -86,6 +86,11 @@ int cmd_probe(int argc, char** argv) {
   std::printf("probe: %s on %s, %lld slots (chance %.2f); loss %.3f after epoch 1, %.3f after %zu\n",
               what.c_str(), o.difficulty.c_str(), static_cast<long long>(r.slots), 1.0 / r.slots,
               r.losses.front(), r.losses.back(), r.losses.size());
+  if (r.spread.dims > 0)
+    std::printf("latent: %lld of %lld dims vary across the fit frames (std > 0.1; std %.2f-%.2f among them), the "
+                "rest have collapsed to the prior\n",
+                static_cast<long long>(r.spread.active), static_cast<long long>(r.spread.dims),
+                r.spread.min_active_std, r.spread.max_std);
   std::printf("accuracy naming the target's slot from the first frame (fit %lld, held-out %lld, zsl %lld episodes):\n",
               static_cast<long long>(r.fit.total), static_cast<long long>(r.heldout.total),
               static_cast<long long>(r.zsl.total));

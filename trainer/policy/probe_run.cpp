@@ -91,6 +91,7 @@ ProbeRunResult run_slot_probe(Client& client, const ProbeRunOptions& o) {
   const ProbeSet fit = frames_of("train", o.seed, o.fit_episodes, &r.slots);
   const ProbeSet heldout = frames_of("train", o.seed + 1000000007ull, o.heldout_episodes, &r.slots);
   const ProbeSet zsl = frames_of("test", o.seed + 2000000014ull, o.zsl_episodes, &r.slots);
+  if (!conv && fit.size() >= 2) r.spread = latent_spread(fit.features);
   SlotProbe probe = conv ? SlotProbe::for_frames(table.tokens(), table.lengths(), vocab.size(), height, width,
                                                  r.slots, o.seed)
                          : SlotProbe(table.tokens(), table.lengths(), vocab.size(), encoder->latent_dim(), r.slots,

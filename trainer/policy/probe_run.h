@@ -31,6 +31,7 @@ struct ProbeRunResult {
   int frame_width = 0, frame_height = 0;  // the frames the probe saw
   std::vector<double> losses;  // per epoch
   ProbeScore fit, heldout, zsl;
+  LatentSpread spread;  // of the fit set's latents; latent probes only (dims = 0 for conv)
 };
 
 ProbeRunResult run_slot_probe(Client& client, const ProbeRunOptions& options);

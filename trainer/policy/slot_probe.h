@@ -40,6 +40,16 @@ struct ProbeScore {
   double accuracy() const { return total ? static_cast<double>(correct) / total : 0.0; }
 };
 
+// How much of a latent the encoder uses: a dimension whose posterior mean hardly moves across
+// frames (std <= min_std) has collapsed to the prior and carries nothing. Read next to the probe's
+// accuracy, and before rescaling a latent (standardising collapsed dimensions amplifies noise).
+struct LatentSpread {
+  int64_t dims = 0, active = 0;          // all dimensions; those with std > min_std
+  double min_active_std = 0, max_std = 0;  // over the active ones; the largest of all
+};
+// features: [N, D] float with N >= 2.
+LatentSpread latent_spread(const at::Tensor& features, double min_std = 0.1);
+
 class SlotProbe {
  public:
   // tokens [K, L] / lengths [K]: the instruction table the sets' rows index; slots: objects per
