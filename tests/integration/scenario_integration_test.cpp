@@ -262,10 +262,10 @@ TEST(ScenarioIntegration, RunningEpisodeKeepsItsVersionResetAdoptsTheNewest) {
   EXPECT_EQ(bench.spec().scenario_version, 1u);
 }
 
-// With auto-reset the step that ends an episode already carries the next one's first observation:
-// its version and step limit must be the new episode's (as its truth is), the flags and reward the
-// finished one's.
-TEST(ScenarioIntegration, AutoResetStepCarriesTheNewEpisodesVersionAndLimit) {
+// With autoreset the step that ends an episode already carries the next one's first observation:
+// its version and step limit must be the new episode's (as its truth is), the flags the finished
+// one's.
+TEST(ScenarioIntegration, AutoresetStepCarriesTheNewEpisodesVersionAndLimit) {
   const int domain = private_domain();
   ServerProcess server(kServer, domain, {"--allow-edit", "--status-ms", "200"});
   Client client(client_options(domain));
@@ -286,20 +286,17 @@ TEST(ScenarioIntegration, AutoResetStepCarriesTheNewEpisodesVersionAndLimit) {
   for (int t = 6; t <= 38; ++t) {
     const std::vector<StepResult>& rs = venv.step(turn);
     for (size_t i = 0; i < rs.size(); ++i) {
+      SCOPED_TRACE("env " + std::to_string(i) + ", step " + std::to_string(t));
       const StepResult& r = rs[i];
       const bool ends = t == 30 || t == 38;
-      ASSERT_EQ(r.done(), ends) << "env " << i << ", step " << t;
-      const bool new_episode = t >= 30;
-      EXPECT_EQ(r.info.scenario_version, new_episode ? 2u : 1u) << "env " << i << ", step " << t;
-      EXPECT_EQ(r.info.max_steps, new_episode ? 8 : 30) << "env " << i << ", step " << t;
-      if (ends) {
-        EXPECT_TRUE(r.truncated) << "env " << i << ", step " << t;
-        EXPECT_FALSE(r.terminated) << "env " << i << ", step " << t;
-        EXPECT_EQ(r.observation.step, 0) << "env " << i << ", step " << t;
-        EXPECT_EQ(r.info.episode, first_episode[i] + (t == 30 ? 1 : 2)) << "env " << i << ", step " << t;
-      } else {
-        EXPECT_EQ(r.observation.step, t < 30 ? t : t - 30) << "env " << i << ", step " << t;
-      }
+      ASSERT_EQ(r.done(), ends);
+      EXPECT_EQ(r.truncated, ends);
+      EXPECT_FALSE(r.terminated);
+      const int later_episodes = t >= 38 ? 2 : t >= 30 ? 1 : 0;
+      EXPECT_EQ(r.info.episode, first_episode[i] + later_episodes);
+      EXPECT_EQ(r.info.scenario_version, later_episodes > 0 ? 2u : 1u);
+      EXPECT_EQ(r.info.max_steps, later_episodes > 0 ? 8 : 30);
+      EXPECT_EQ(r.observation.step, later_episodes == 0 ? t : later_episodes == 1 ? t - 30 : t - 38);
     }
   }
 }

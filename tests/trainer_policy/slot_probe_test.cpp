@@ -166,12 +166,15 @@ TEST(LatentSpread, CountsTheDimensionsThatVaryAcrossFrames) {
   EXPECT_EQ(latent_spread(features, 0.01).active, 3);
   EXPECT_EQ(latent_spread(features, 5.0).active, 0);
   EXPECT_EQ(latent_spread(features, 5.0).min_active_std, 0.0);
+  EXPECT_EQ(latent_spread(features, 0.5).active, 1) << "a std at the threshold is inactive";
+  EXPECT_EQ(s.min_std, kActiveLatentStd);
   try {
     latent_spread(features.slice(0, 0, 1));
-    ADD_FAILURE() << "one row has no spread";
+    FAIL() << "one row has no spread";
   } catch (const std::invalid_argument& e) {
-    EXPECT_NE(std::string(e.what()).find("1 rows"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("[1, 4]"), std::string::npos) << e.what();
   }
+  EXPECT_THROW(latent_spread(torch::zeros({4, 0})), std::invalid_argument);
 }
 
 }  // namespace

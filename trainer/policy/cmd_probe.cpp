@@ -32,6 +32,17 @@ void print_scores(const ProbeRunResult& r) {
                 rate(r.zsl, c).c_str());
 }
 
+// Latent probes only: how many dimensions vary across the fit frames; the rest are near-constant.
+void print_spread(const LatentSpread& s) {
+  if (s.dims == 0) return;
+  std::printf("latent: %lld of %lld dims vary across the fit frames (std > %.2f", static_cast<long long>(s.active),
+              static_cast<long long>(s.dims), s.min_std);
+  if (s.active > 0)
+    std::printf("; %.2f-%.2f among them); the rest are near-constant (inactive)\n", s.min_active_std, s.max_std);
+  else
+    std::printf("; the largest is %.2f): every dimension is near-constant (inactive)\n", s.max_std);
+}
+
 }  // namespace
 
 int cmd_probe(int argc, char** argv) {
@@ -86,11 +97,7 @@ int cmd_probe(int argc, char** argv) {
   std::printf("probe: %s on %s, %lld slots (chance %.2f); loss %.3f after epoch 1, %.3f after %zu\n",
               what.c_str(), o.difficulty.c_str(), static_cast<long long>(r.slots), 1.0 / r.slots,
               r.losses.front(), r.losses.back(), r.losses.size());
-  if (r.spread.dims > 0)
-    std::printf("latent: %lld of %lld dims vary across the fit frames (std > 0.1; std %.2f-%.2f among them), the "
-                "rest have collapsed to the prior\n",
-                static_cast<long long>(r.spread.active), static_cast<long long>(r.spread.dims),
-                r.spread.min_active_std, r.spread.max_std);
+  print_spread(r.spread);
   std::printf("accuracy naming the target's slot from the first frame (fit %lld, held-out %lld, zsl %lld episodes):\n",
               static_cast<long long>(r.fit.total), static_cast<long long>(r.heldout.total),
               static_cast<long long>(r.zsl.total));

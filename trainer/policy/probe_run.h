@@ -31,7 +31,7 @@ struct ProbeRunResult {
   int frame_width = 0, frame_height = 0;  // the frames the probe saw
   std::vector<double> losses;  // per epoch
   ProbeScore fit, heldout, zsl;
-  LatentSpread spread;  // of the fit set's latents; latent probes only (dims = 0 for conv)
+  LatentSpread spread;  // of the fit set's latents (dims = 0 for conv or under 2 fit frames)
 };
 
 ProbeRunResult run_slot_probe(Client& client, const ProbeRunOptions& options);

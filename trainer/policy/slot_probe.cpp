@@ -10,17 +10,16 @@
 namespace langground::trainer {
 
 LatentSpread latent_spread(const at::Tensor& features, double min_std) {
-  if (features.dim() != 2 || features.size(0) < 2)
-    throw std::invalid_argument("latent spread: needs [N >= 2, D] features, got " +
-                                std::to_string(features.dim()) + " dims, " +
-                                std::to_string(features.dim() ? features.size(0) : 0) + " rows");
-  const at::Tensor std = features.to(torch::kFloat64).std(0, /*unbiased=*/false);
-  const at::Tensor active = std > min_std;
+  if (features.dim() != 2 || features.size(0) < 2 || features.size(1) < 1)
+    throw std::invalid_argument("latent spread: needs [N >= 2, D >= 1] features, got " + c10::str(features.sizes()));
+  const at::Tensor dim_std = features.to(torch::kFloat64).std(0, /*unbiased=*/false);
+  const at::Tensor active = dim_std > min_std;
   LatentSpread s;
+  s.min_std = min_std;
   s.dims = features.size(1);
   s.active = active.sum().item<int64_t>();
-  s.max_std = std.max().item<double>();
-  if (s.active > 0) s.min_active_std = std.masked_select(active).min().item<double>();
+  s.max_std = dim_std.max().item<double>();
+  if (s.active > 0) s.min_active_std = dim_std.masked_select(active).min().item<double>();
   return s;
 }
 

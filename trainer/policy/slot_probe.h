@@ -40,15 +40,17 @@ struct ProbeScore {
   double accuracy() const { return total ? static_cast<double>(correct) / total : 0.0; }
 };
 
-// How much of a latent the encoder uses: a dimension whose posterior mean hardly moves across
-// frames (std <= min_std) has collapsed to the prior and carries nothing. Read next to the probe's
-// accuracy, and before rescaling a latent (standardising collapsed dimensions amplifies noise).
+// How much of a latent the encoder uses, by the usual active-units rule: a dimension whose
+// posterior mean varies across frames by a std of at most min_std (0.1 against a unit prior) is
+// inactive, near-constant and most likely collapsed to the prior. Read next to the probe's accuracy.
 struct LatentSpread {
-  int64_t dims = 0, active = 0;          // all dimensions; those with std > min_std
-  double min_active_std = 0, max_std = 0;  // over the active ones; the largest of all
+  double min_std = 0;                      // the threshold the counts use
+  int64_t dims = 0, active = 0;            // all dimensions; those with std > min_std
+  double min_active_std = 0, max_std = 0;  // the smallest over the active ones (0 if none); the largest of all
 };
-// features: [N, D] float with N >= 2.
-LatentSpread latent_spread(const at::Tensor& features, double min_std = 0.1);
+inline constexpr double kActiveLatentStd = 0.1;
+// features: [N, D] float with N >= 2 and D >= 1.
+LatentSpread latent_spread(const at::Tensor& features, double min_std = kActiveLatentStd);
 
 class SlotProbe {
  public:
