@@ -44,6 +44,12 @@ bool is_lump_name(const std::string& n) {
   return true;
 }
 
+std::string shown(double v) {  // as the field values print: 308, not 308.000000
+  std::ostringstream m;
+  m << v;
+  return m.str();
+}
+
 bool inside(const Room& r, double x, double y, double margin) {
   return x - margin >= r.x0 && x + margin <= r.x1 && y - margin >= r.y0 && y + margin <= r.y1;
 }
@@ -61,6 +67,8 @@ void check_layout(Problems& p, const Scenario& s, const Layout& l, const std::st
             l.min_spacing, "must exceed twice the largest object radius");
     p.check(l.min_spacing > s.rewards.reach_distance, f + ".poisson.min_spacing", l.min_spacing,
             "must exceed the reach distance, or episodes would end at spawn");
+    p.check(l.region_y0 <= l.region_y1, f + ".poisson.y_range",
+            "[" + shown(l.region_y0) + ", " + shown(l.region_y1) + "]", "min must not exceed max");
     p.check(l.region_x0 < l.region_x1 && inside(s.room, l.region_x0, l.region_y0, max_radius) &&
                 inside(s.room, l.region_x1, l.region_y1, max_radius),
             f + ".poisson.x_range/y_range",
@@ -72,11 +80,22 @@ void check_layout(Problems& p, const Scenario& s, const Layout& l, const std::st
     const double discs = (l.object_count + 1) * M_PI * l.min_spacing * l.min_spacing / 4;
     p.check(discs < 0.6 * area, f + ".poisson.min_spacing", l.min_spacing,
             "too large for " + std::to_string(l.object_count + 1) + " points in the region");
-    // The area bound is loose for a small region (its margin of spacing/2 is most of the area):
-    // the agent and one object already need the region's diagonal.
-    p.check(std::hypot(l.region_x1 - l.region_x0, l.region_y1 - l.region_y0) >= l.min_spacing,
-            f + ".poisson.min_spacing", l.min_spacing,
-            "longer than the region's diagonal, so not even two points fit");
+    // The area bound is loose for a thin region (its margin of spacing/2 is most of the area).
+    // Across a side h shorter than the spacing s, two points differ by at most h, so along the
+    // other side they lie at least sqrt(s^2 - h^2) apart: n points need n - 1 such gaps. (Two
+    // points: the region's diagonal.) A region that passes can still be too tight for dart
+    // throwing; its reset then keeps the env's older version (see the server's reset).
+    const int points = l.object_count + 1;
+    const double w = l.region_x1 - l.region_x0, h = l.region_y1 - l.region_y0, sp = l.min_spacing;
+    auto span_needed = [&](double across) {
+      return across >= sp ? 0.0 : (points - 1) * std::sqrt(sp * sp - across * across);
+    };
+    const double need_x = span_needed(h), need_y = span_needed(w);
+    p.check(need_x <= w && need_y <= h, f + ".poisson.min_spacing", sp,
+            "too large for " + std::to_string(points) + " points in a " + shown(w) + " x " + shown(h) +
+                " region: across a side shorter than the spacing they need " + std::to_string(points - 1) +
+                " gaps of sqrt(spacing^2 - side^2) along the other, " + shown(need_x) + " x " +
+                shown(need_y) + " in all");
     return;
   }
   p.check(static_cast<int>(l.slot_y.size()) >= l.object_count, f + ".slot_y (count)",

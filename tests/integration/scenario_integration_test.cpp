@@ -262,6 +262,40 @@ TEST(ScenarioIntegration, RunningEpisodeKeepsItsVersionResetAdoptsTheNewest) {
   EXPECT_EQ(bench.spec().scenario_version, 1u);
 }
 
+// A version that validates but that dart throwing cannot lay out: six points at spacing 90 fit
+// a 304 x 72 strip only in a zigzag, which random placement all but never finds (no success in
+// 100,000 placement runs; a reset makes 1,000). A running env stays on the version it draws, its
+// resets and steps served, and the server says why in its log; a new env on it gets the error.
+TEST(ScenarioIntegration, AVersionThatCannotBeLaidOutLeavesRunningEnvsOnTheirOwn) {
+  const int domain = private_domain();
+  ServerProcess server(kServer, domain, {"--allow-edit", "--status-ms", "200"});
+  Client client(client_options(domain));
+  EXPECT_EQ(client.create_scenario("tight", "benchmark", server.id()).version, 1);
+  EnvOptions hard = env_on("tight", server.id());
+  hard.difficulty = "hard";
+  Env env = client.make_env(hard);
+  EXPECT_EQ(env.reset(3).info.scenario_version, 1u);
+  EXPECT_EQ(client.set_scenario("tight", {{"layouts.hard.poisson.x_range", "[32, 336]"},
+                                          {"layouts.hard.poisson.y_range", "[352, 424]"}},
+                                server.id()).version, 2);
+  for (uint64_t seed : {4, 5}) {
+    const StepResult r = env.reset(seed);
+    EXPECT_EQ(r.info.scenario_version, 1u) << "seed " << seed;
+    int below_strip = 0;  // version 1's region spans y 352..672; the strip ends at 424
+    for (const ObjectTruth& o : r.info.truth.objects) below_strip += o.y > 424;
+    EXPECT_GT(below_strip, 0) << "seed " << seed << ": laid out in the strip after all";
+    EXPECT_EQ(env.step(0).info.scenario_version, 1u);
+  }
+  const std::string log = server.log();
+  EXPECT_NE(log.find("keeps scenario 'tight' version 1: cannot lay out version 2"), std::string::npos) << log;
+  expect_server_error([&] { client.make_env(hard); }, ErrorCode::kScenarioInvalid,
+                      {"scenario 'tight' version 2 cannot lay out an episode", "cannot place 6 points"});
+  // A version that can be laid out again is the env's at its next reset.
+  EXPECT_EQ(client.set_scenario("tight", {{"layouts.hard.poisson.y_range", "[352, 672]"}}, server.id()).version, 3);
+  EXPECT_EQ(env.reset(6).info.scenario_version, 3u);
+  EXPECT_EQ(client.make_env(hard).spec().scenario_version, 3u);
+}
+
 // With autoreset the step that ends an episode already carries the next one's first observation:
 // its version and step limit must be the new episode's (as its truth is), the flags the finished
 // one's.

@@ -216,7 +216,29 @@ TEST(ScenarioStore, APoissonRegionShorterThanItsSpacingIsRefused) {
                                            {"layouts.hard.poisson.x_range", "[100, 160]"},
                                            {"layouts.hard.poisson.y_range", "[400, 460]"},
                                            {"layouts.hard.poisson.min_spacing", "90"}});
-  EXPECT_NE(m.find("diagonal"), std::string::npos) << m;
+  EXPECT_NE(m.find("too large for 2 points in a 60 x 60 region"), std::string::npos) << m;
+}
+
+// A strip thinner than the spacing: across 57 units two points differ by at most 57, so along it
+// each next one lies >= sqrt(90^2 - 57^2) = 69.65 further, 348.3 for six points, more than its
+// 344. The area bound passes it (discs 38,170 < 0.6 x 434 x 147 = 38,279). A 304 x 72 strip
+// (5 x 54 = 270 needed) is accepted: six points fit it in a zigzag.
+TEST(ScenarioStore, AThinPoissonStripIsRefusedByTheSpanItsPointsNeed) {
+  const std::string m = refusal_of_a_copy({{"layouts.hard.poisson.x_range", "[20, 364]"},
+                                           {"layouts.hard.poisson.y_range", "[400, 457]"}});
+  EXPECT_NE(m.find("layouts.hard.poisson.min_spacing = 90: too large for 6 points in a 344 x 57 region"),
+            std::string::npos) << m;
+  EXPECT_NE(m.find("348.2"), std::string::npos) << m;
+  EXPECT_EQ(m.find("in the region"), std::string::npos) << "the area bound is not what refused it: " << m;
+  ScenarioStore store;
+  store.create_copy("strip", "benchmark");
+  EXPECT_EQ(store.set_fields("strip", {{"layouts.hard.poisson.x_range", "[32, 336]"},
+                                       {"layouts.hard.poisson.y_range", "[352, 424]"}})->version, 2);
+}
+
+TEST(ScenarioStore, AReversedPoissonYRangeIsRefused) {
+  const std::string m = refusal_of_a_copy({{"layouts.hard.poisson.y_range", "[672, 352]"}});
+  EXPECT_NE(m.find("layouts.hard.poisson.y_range = [672, 352]: min must not exceed max"), std::string::npos) << m;
 }
 
 // Heights, headings and sizes are bounded: none reaches the renderer or the superlative rule's
