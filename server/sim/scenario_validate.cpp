@@ -91,7 +91,7 @@ void check_layout(Problems& p, const Scenario& s, const Layout& l, const std::st
       return across >= sp ? 0.0 : (points - 1) * std::sqrt(sp * sp - across * across);
     };
     const double need_x = span_needed(h), need_y = span_needed(w);
-    p.check(need_x <= w && need_y <= h, f + ".poisson.min_spacing", sp,
+    p.check(h < 0 || (need_x <= w && need_y <= h), f + ".poisson.min_spacing", sp,  // h < 0: refused above
             "too large for " + std::to_string(points) + " points in a " + shown(w) + " x " + shown(h) +
                 " region: across a side shorter than the spacing they need " + std::to_string(points - 1) +
                 " gaps of sqrt(spacing^2 - side^2) along the other, " + shown(need_x) + " x " +

@@ -239,6 +239,7 @@ TEST(ScenarioStore, AThinPoissonStripIsRefusedByTheSpanItsPointsNeed) {
 TEST(ScenarioStore, AReversedPoissonYRangeIsRefused) {
   const std::string m = refusal_of_a_copy({{"layouts.hard.poisson.y_range", "[672, 352]"}});
   EXPECT_NE(m.find("layouts.hard.poisson.y_range = [672, 352]: min must not exceed max"), std::string::npos) << m;
+  EXPECT_EQ(m.find("nan"), std::string::npos) << "a span from a negative side: " << m;
 }
 
 // Heights, headings and sizes are bounded: none reaches the renderer or the superlative rule's
