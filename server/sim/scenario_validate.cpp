@@ -44,6 +44,9 @@ bool is_lump_name(const std::string& n) {
   return true;
 }
 
+constexpr int kMaxObjects = 16;
+bool object_count_in_range(const Layout& l) { return l.object_count >= 1 && l.object_count <= kMaxObjects; }
+
 std::string shown(double v) {  // as the field values print: 308, not 308.000000
   std::ostringstream m;
   m << v;
@@ -54,48 +57,55 @@ bool inside(const Room& r, double x, double y, double margin) {
   return x - margin >= r.x0 && x + margin <= r.x1 && y - margin >= r.y0 && y + margin <= r.y1;
 }
 
+// A Poisson (Hard) region: inside the room, and room enough for dart throwing to place the agent
+// and every object min_spacing apart.
+void check_poisson_region(Problems& p, const Scenario& s, const Layout& l, const std::string& f,
+                          double max_radius) {
+  const double sp = l.min_spacing;
+  p.check(sp > 2 * max_radius && sp < 1e4, f + ".poisson.min_spacing", sp,
+          "must exceed twice the largest object radius");
+  p.check(sp > s.rewards.reach_distance, f + ".poisson.min_spacing", sp,
+          "must exceed the reach distance, or episodes would end at spawn");
+  const std::string region = "[" + shown(l.region_x0) + ", " + shown(l.region_x1) + "] x [" +
+                             shown(l.region_y0) + ", " + shown(l.region_y1) + "]";
+  const bool ordered = l.region_x0 <= l.region_x1 && l.region_y0 <= l.region_y1;
+  p.check(ordered, f + ".poisson.x_range/y_range", region, "a range's min exceeds its max");
+  p.check(inside(s.room, l.region_x0, l.region_y0, max_radius) && inside(s.room, l.region_x1, l.region_y1, max_radius),
+          f + ".poisson.x_range/y_range", region, "must lie inside the room with room for the largest object");
+  if (!ordered || !object_count_in_range(l)) return;  // reported; the bounds would mislead
+  const int points = l.object_count + 1;
+  const double w = l.region_x1 - l.region_x0, h = l.region_y1 - l.region_y0;
+  // Dart throwing needs slack: the discs of radius spacing/2 must cover well under the area.
+  p.check(points * M_PI * sp * sp / 4 < 0.6 * (w + sp) * (h + sp), f + ".poisson.min_spacing", sp,
+          "too large for " + std::to_string(points) + " points in the region");
+  // That bound is loose for a thin region (its margin of spacing/2 is most of the area). Across a
+  // side shorter than the spacing, two points differ by at most that side, so along the other they
+  // lie at least sqrt(spacing^2 - side^2) apart: n points need n - 1 such gaps (two: the diagonal).
+  // A region that passes can still be too tight for dart throwing; a reset then keeps the env on
+  // its older version (the server's reset_env).
+  auto check_span = [&](double along, double across, const char* axis) {
+    if (across >= sp) return;
+    const double gap = std::sqrt(sp * sp - across * across);
+    p.check((points - 1) * gap <= along, f + ".poisson.min_spacing", sp,
+            "too large for " + std::to_string(points) + " points in a " + shown(w) + " x " + shown(h) +
+                " region: across its " + shown(across) + " each next point lies sqrt(spacing^2 - " +
+                shown(across) + "^2) = " + shown(gap) + " further along " + axis + ", " +
+                shown((points - 1) * gap) + " for all of them against its " + shown(along));
+  };
+  check_span(w, h, "x");
+  check_span(h, w, "y");
+}
+
 void check_layout(Problems& p, const Scenario& s, const Layout& l, const std::string& name,
                   double max_radius) {
   const std::string f = "layouts." + name;
-  p.check(l.object_count >= 1 && l.object_count <= 16, f + ".object_count", l.object_count,
-          "must be in [1, 16]");
+  p.check(object_count_in_range(l), f + ".object_count", l.object_count,
+          "must be in [1, " + std::to_string(kMaxObjects) + "]");
   p.check(!l.agent_angles_deg.empty(), f + ".agent_angles_deg", "[]", "needs at least one heading");
   for (double a : l.agent_angles_deg)
     p.check(std::isfinite(a) && std::abs(a) <= 360, f + ".agent_angles_deg", a, "must be in [-360, 360] degrees");
   if (l.poisson) {
-    p.check(l.min_spacing > 2 * max_radius && l.min_spacing < 1e4, f + ".poisson.min_spacing",
-            l.min_spacing, "must exceed twice the largest object radius");
-    p.check(l.min_spacing > s.rewards.reach_distance, f + ".poisson.min_spacing", l.min_spacing,
-            "must exceed the reach distance, or episodes would end at spawn");
-    p.check(l.region_y0 <= l.region_y1, f + ".poisson.y_range",
-            "[" + shown(l.region_y0) + ", " + shown(l.region_y1) + "]", "min must not exceed max");
-    p.check(l.region_x0 < l.region_x1 && inside(s.room, l.region_x0, l.region_y0, max_radius) &&
-                inside(s.room, l.region_x1, l.region_y1, max_radius),
-            f + ".poisson.x_range/y_range",
-            "[" + std::to_string(l.region_x0) + "," + std::to_string(l.region_x1) + "]x[" +
-                std::to_string(l.region_y0) + "," + std::to_string(l.region_y1) + "]",
-            "must lie inside the room with room for the largest object");
-    // Dart throwing needs slack: the discs of radius spacing/2 must cover well under the area.
-    const double area = (l.region_x1 - l.region_x0 + l.min_spacing) * (l.region_y1 - l.region_y0 + l.min_spacing);
-    const double discs = (l.object_count + 1) * M_PI * l.min_spacing * l.min_spacing / 4;
-    p.check(discs < 0.6 * area, f + ".poisson.min_spacing", l.min_spacing,
-            "too large for " + std::to_string(l.object_count + 1) + " points in the region");
-    // The area bound is loose for a thin region (its margin of spacing/2 is most of the area).
-    // Across a side h shorter than the spacing s, two points differ by at most h, so along the
-    // other side they lie at least sqrt(s^2 - h^2) apart: n points need n - 1 such gaps. (Two
-    // points: the region's diagonal.) A region that passes can still be too tight for dart
-    // throwing; its reset then keeps the env's older version (see the server's reset).
-    const int points = l.object_count + 1;
-    const double w = l.region_x1 - l.region_x0, h = l.region_y1 - l.region_y0, sp = l.min_spacing;
-    auto span_needed = [&](double across) {
-      return across >= sp ? 0.0 : (points - 1) * std::sqrt(sp * sp - across * across);
-    };
-    const double need_x = span_needed(h), need_y = span_needed(w);
-    p.check(h < 0 || (need_x <= w && need_y <= h), f + ".poisson.min_spacing", sp,  // h < 0: refused above
-            "too large for " + std::to_string(points) + " points in a " + shown(w) + " x " + shown(h) +
-                " region: across a side shorter than the spacing they need " + std::to_string(points - 1) +
-                " gaps of sqrt(spacing^2 - side^2) along the other, " + shown(need_x) + " x " +
-                shown(need_y) + " in all");
+    check_poisson_region(p, s, l, f, max_radius);
     return;
   }
   p.check(static_cast<int>(l.slot_y.size()) >= l.object_count, f + ".slot_y (count)",
@@ -203,7 +213,11 @@ void validate_scenario(const Scenario& s) {
   check_layout(p, s, s.easy, "easy", max_radius);
   check_layout(p, s, s.medium, "medium", max_radius);
   check_layout(p, s, s.hard, "hard", max_radius);
-  const int max_objects = std::max({s.easy.object_count, s.medium.object_count, s.hard.object_count});
+  // The most objects a layout places, over the counts in range: one out of range is reported
+  // above and would only repeat itself as every instruction's shortage of distractors.
+  int max_objects = 1;
+  for (const Layout* l : {&s.easy, &s.medium, &s.hard})
+    if (object_count_in_range(*l)) max_objects = std::max(max_objects, l->object_count);
   p.check(!s.train.empty(), "instructions.train", "[]", "needs at least one instruction");
   check_instructions(p, s, s.train, "train", max_objects);
   check_instructions(p, s, s.test, "test", max_objects);

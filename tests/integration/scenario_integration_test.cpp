@@ -278,16 +278,24 @@ TEST(ScenarioIntegration, AVersionThatCannotBeLaidOutLeavesRunningEnvsOnTheirOwn
   EXPECT_EQ(client.set_scenario("tight", {{"layouts.hard.poisson.x_range", "[32, 336]"},
                                           {"layouts.hard.poisson.y_range", "[352, 424]"}},
                                 server.id()).version, 2);
+  // The first reset after the edit tries version 2 and keeps version 1; the next does not try
+  // again (an env tries each edit once), and both lay out in version 1's region (y 352..672).
   for (uint64_t seed : {4, 5}) {
     const StepResult r = env.reset(seed);
     EXPECT_EQ(r.info.scenario_version, 1u) << "seed " << seed;
-    int below_strip = 0;  // version 1's region spans y 352..672; the strip ends at 424
-    for (const ObjectTruth& o : r.info.truth.objects) below_strip += o.y > 424;
-    EXPECT_GT(below_strip, 0) << "seed " << seed << ": laid out in the strip after all";
+    int beyond_strip = 0;
+    for (const ObjectTruth& o : r.info.truth.objects) beyond_strip += o.y > 424;
+    EXPECT_GT(beyond_strip, 0) << "seed " << seed << ": laid out in the strip after all";
     EXPECT_EQ(env.step(0).info.scenario_version, 1u);
   }
+  const std::string line = "keeps scenario 'tight' version 1: cannot lay out version 2";
+  const auto deadline = std::chrono::steady_clock::now() + 10s;  // the log is read as it arrives
+  while (server.log().find(line) == std::string::npos && std::chrono::steady_clock::now() < deadline)
+    std::this_thread::sleep_for(50ms);
   const std::string log = server.log();
-  EXPECT_NE(log.find("keeps scenario 'tight' version 1: cannot lay out version 2"), std::string::npos) << log;
+  const size_t first = log.find(line);
+  EXPECT_NE(first, std::string::npos) << log;
+  EXPECT_EQ(log.find(line, first + 1), std::string::npos) << "tried more than once: " << log;
   expect_server_error([&] { client.make_env(hard); }, ErrorCode::kScenarioInvalid,
                       {"scenario 'tight' version 2 cannot lay out an episode", "cannot place 6 points"});
   // A version that can be laid out again is the env's at its next reset.

@@ -220,7 +220,7 @@ TEST(ScenarioStore, APoissonRegionShorterThanItsSpacingIsRefused) {
 }
 
 // A strip thinner than the spacing: across 57 units two points differ by at most 57, so along it
-// each next one lies >= sqrt(90^2 - 57^2) = 69.65 further, 348.3 for six points, more than its
+// each next one lies >= sqrt(90^2 - 57^2) = 69.65 further, 348.2 for six points, more than its
 // 344. The area bound passes it (discs 38,170 < 0.6 x 434 x 147 = 38,279). A 304 x 72 strip
 // (5 x 54 = 270 needed) is accepted: six points fit it in a zigzag.
 TEST(ScenarioStore, AThinPoissonStripIsRefusedByTheSpanItsPointsNeed) {
@@ -236,10 +236,23 @@ TEST(ScenarioStore, AThinPoissonStripIsRefusedByTheSpanItsPointsNeed) {
                                        {"layouts.hard.poisson.y_range", "[352, 424]"}})->version, 2);
 }
 
-TEST(ScenarioStore, AReversedPoissonYRangeIsRefused) {
-  const std::string m = refusal_of_a_copy({{"layouts.hard.poisson.y_range", "[672, 352]"}});
-  EXPECT_NE(m.find("layouts.hard.poisson.y_range = [672, 352]: min must not exceed max"), std::string::npos) << m;
-  EXPECT_EQ(m.find("nan"), std::string::npos) << "a span from a negative side: " << m;
+// A reversed range is one problem, named with the region; the bounds computed from its negative
+// side would blame the spacing (and print a NaN) for what is a typo.
+TEST(ScenarioStore, AReversedPoissonRangeIsOneProblem) {
+  for (const auto& [key, value] : std::vector<std::pair<std::string, std::string>>{
+           {"layouts.hard.poisson.y_range", "[672, 352]"}, {"layouts.hard.poisson.x_range", "[352, 32]"}}) {
+    const std::string m = refusal_of_a_copy({{key, value}});
+    EXPECT_NE(m.find("1 problem(s): layouts.hard.poisson.x_range/y_range = "), std::string::npos) << m;
+    EXPECT_NE(m.find("a range's min exceeds its max"), std::string::npos) << m;
+    EXPECT_EQ(m.find("nan"), std::string::npos) << m;
+  }
+}
+
+// An object count out of range is reported alone: the region's bounds, which count its points,
+// are not computed from it (2147483647 + 1 would overflow).
+TEST(ScenarioStore, APoissonObjectCountOutOfRangeIsOneProblem) {
+  const std::string m = refusal_of_a_copy({{"layouts.hard.object_count", "2147483647"}});
+  EXPECT_NE(m.find("1 problem(s): layouts.hard.object_count = 2147483647: must be in [1, 16]"), std::string::npos) << m;
 }
 
 // Heights, headings and sizes are bounded: none reaches the renderer or the superlative rule's
