@@ -279,7 +279,8 @@ TEST(ScenarioIntegration, AVersionThatCannotBeLaidOutLeavesRunningEnvsOnTheirOwn
                                           {"layouts.hard.poisson.y_range", "[352, 424]"}},
                                 server.id()).version, 2);
   // The first reset after the edit tries version 2 and keeps version 1; the next does not try
-  // again (an env tries each edit once), and both lay out in version 1's region (y 352..672).
+  // again (an env tries the newest version only after a scenario edit), and both lay out in
+  // version 1's region (y 352..672).
   for (uint64_t seed : {4, 5}) {
     const StepResult r = env.reset(seed);
     EXPECT_EQ(r.info.scenario_version, 1u) << "seed " << seed;
