@@ -14,6 +14,7 @@
 #include "scripted_env.h"
 #include "trainer/policy/a3c.h"
 #include "trainer/policy/evaluate.h"
+#include "trainer/policy/observation.h"
 
 namespace langground::trainer {
 namespace {
@@ -82,7 +83,9 @@ TEST(A3C, TrainingStepsImproveATinyPolicyOnAScriptedTask) {
 
 // Three-step episodes (each action counts, the reward comes at the last step) that straddle the
 // 4-step rollouts: learnable only if the returns carry the reward back to the earlier steps, stop
-// at episode ends, and bootstrap where an episode runs past a rollout.
+// at episode ends, and bootstrap where an episode runs past a rollout. That last part only on the
+// AVX2 kernels policy_tests pin: with the bootstrap left out it scores 0.63 on both kernels, and
+// correct code 1.00 on AVX2 but 0.67 on AVX-512; the critic test below checks it on any kernels.
 TEST(A3C, DelayedRewardsAcrossRolloutBoundariesAreLearned) {
   auto three_step = [](int) { return std::make_unique<testing::ScriptedEnvBatch>(8, kFrame, 3); };
   PolicyBundle b = fresh_bundle(1);
@@ -102,6 +105,62 @@ TEST(A3C, DelayedRewardsAcrossRolloutBoundariesAreLearned) {
   const double after = accuracy(trained);
   EXPECT_LT(before, 0.2);  // all three right by chance: 1 / 27
   EXPECT_GT(after, 0.8) << "before " << before;
+}
+
+// The critic's values along a fresh episode of `steps` steps (the mean over 8 envs), carrying the
+// recurrent state the way the rollouts do.
+std::vector<double> episode_values(PolicyBundle& b, testing::ScriptedEnvBatch& envs, int steps) {
+  torch::NoGradGuard ng;
+  InstructionTable table(&b.vocab);
+  RecurrentState state = b.net->initial_state(static_cast<int64_t>(envs.size()));
+  const std::vector<StepResult>* obs = &envs.reset(7);
+  std::vector<double> values;
+  for (int t = 0; t < steps; ++t) {
+    auto ids = torch::empty({static_cast<int64_t>(obs->size())}, torch::kInt64);
+    auto time = torch::full({static_cast<int64_t>(obs->size())}, t, torch::kInt64);
+    for (size_t e = 0; e < obs->size(); ++e) ids[e] = table.id((*obs)[e].observation.instruction);
+    const at::Tensor ins = b.net->embed_instructions(table.tokens(), table.lengths()).index_select(0, ids);
+    PolicyStep out = b.net->step(policy_features(*obs, nullptr), ins, time, state);
+    values.push_back(out.value.mean().item<double>());
+    state = out.next;
+    obs = &envs.step(std::vector<int>(envs.size(), 0));
+  }
+  return values;
+}
+
+// The bootstrap, checked through what the critic learns rather than through a policy (whose
+// learning speed depends on the BLAS's rounding): three-step episodes that pay 1 at their end
+// whatever the actions, over two-step rollouts. A first step never shares a rollout with its
+// episode's end, so its value can only learn gamma^2 through the value of the state after the
+// rollout. Measured (steps 0 / 1 / 2): 0.980 / 0.990 / 1.000 on both OpenBLAS's AVX2 and AVX-512
+// kernels; with the bootstrap left out 0.00 / 0.50 / 1.00; with one taken across an episode's end
+// 2.4 / 2.7 / 2.2; with the bootstrap's step index wrong (0) 7.7 / 4.2 / 1.0.
+TEST(A3C, TheCriticLearnsReturnsThatBootstrapPastTheRolloutsEnd) {
+  auto paid_at_end = [](int) {
+    auto envs = std::make_unique<testing::ScriptedEnvBatch>(8, kFrame, 3);
+    envs->set_final_reward(1.0);
+    return envs;
+  };
+  PolicyBundle b = fresh_bundle(1);
+  constexpr int kUpdates = 300;
+  A3CConfig cfg = small_config(kUpdates, "");
+  cfg.rollout = 2;
+  cfg.total_steps = kUpdates * cfg.rollout * cfg.envs_per_worker;
+  cfg.segment_updates = kUpdates;  // no reseed cutting episodes short
+  cfg.lr = 3e-3;
+  cfg.lr_schedule = "linear";  // annealed, so the values settle on the mean targets, not the last few
+  A3CTrainer trainer(cfg, b, nullptr);
+  trainer.train(paid_at_end);
+  PolicyBundle trained = trainer.bundle();
+  testing::ScriptedEnvBatch envs(8, kFrame, 3);
+  envs.set_final_reward(1.0);
+  const std::vector<double> v = episode_values(trained, envs, 3);
+  const double g = cfg.gamma;
+  const std::string seen =
+      "values " + std::to_string(v[0]) + ", " + std::to_string(v[1]) + ", " + std::to_string(v[2]);
+  EXPECT_NEAR(v[0], g * g, 0.05) << seen;
+  EXPECT_NEAR(v[1], g, 0.05) << seen;
+  EXPECT_NEAR(v[2], 1.0, 0.05) << seen;
 }
 
 // SGD holds no state, so nothing else would notice if its steps went nowhere or were scaled:

@@ -3,7 +3,8 @@
 // instruction, through the gated attention, tells the actions apart. One-step episodes by
 // default; with `episode_steps` L > 1 every step's action counts but the reward (the fraction of
 // correct actions, a success when all are) comes only at the last step, 0 before, so the credit
-// has to travel back through the returns.
+// has to travel back through the returns. `set_final_reward(r)` makes that last reward r whatever
+// the actions were, so the true values depend on the step alone (a regression target, not a policy).
 #pragma once
 
 #include <chrono>
@@ -42,7 +43,9 @@ class ScriptedEnvBatch : public EnvBatch {
         continue;
       }
       const bool ok = correct_so_far_[e] == episode_steps_;
-      const double reward = episode_steps_ == 1 ? (ok ? 1.0 : -0.2) : double(correct_so_far_[e]) / episode_steps_;
+      const double reward = has_final_reward_    ? final_reward_
+                            : episode_steps_ == 1 ? (ok ? 1.0 : -0.2)
+                                                  : double(correct_so_far_[e]) / episode_steps_;
       new_episode(e, results_[e]);
       results_[e].reward = reward;
       results_[e].terminated = true;
@@ -54,6 +57,10 @@ class ScriptedEnvBatch : public EnvBatch {
   long steps() const { return steps_; }
   // A slower env (each step sleeps), to make workers' rollouts take different times.
   void set_step_delay(std::chrono::microseconds delay) { delay_ = delay; }
+  void set_final_reward(double reward) {
+    has_final_reward_ = true;
+    final_reward_ = reward;
+  }
 
  private:
   void new_episode(size_t e, StepResult& r) {
@@ -74,6 +81,8 @@ class ScriptedEnvBatch : public EnvBatch {
   std::vector<int> correct_so_far_;
   long steps_ = 0;
   std::chrono::microseconds delay_{0};
+  bool has_final_reward_ = false;
+  double final_reward_ = 0.0;
 };
 
 }  // namespace langground::trainer::testing
