@@ -473,7 +473,12 @@ TrainCounters A3CTrainer::train(const EnvBatchFactory& make_envs) {
     if (log && (moved || !final_row) && !m.recent.empty())
       log->append({now, steps, m.bundle.counters.updates, m.bundle.counters.episodes, reward, acc, rate, entropy});
     if (cfg.quiet) return;
-    if (final_row) {
+    if (final_row && steps == first_steps) {
+      // A rerun of a finished run: say so, rather than "0 steps/s over this run".
+      std::printf("done: the run already holds %lld env steps, at or past the budget of %lld; nothing to train "
+                  "(to extend it, pass a larger --steps)\n",
+                  static_cast<long long>(steps), static_cast<long long>(cfg.total_steps));
+    } else if (final_row) {
       std::printf("done: %lld/%lld env steps | %.0f steps/s over this run | %lld episodes | last %zu: reward %.3f, "
                   "success %.2f\n",
                   static_cast<long long>(steps), static_cast<long long>(cfg.total_steps),
