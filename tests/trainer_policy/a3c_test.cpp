@@ -130,11 +130,13 @@ std::vector<double> episode_values(PolicyBundle& b, testing::ScriptedEnvBatch& e
 
 // The bootstrap, checked through what the critic learns rather than through a policy (whose
 // learning speed depends on the BLAS's rounding): three-step episodes that pay 1 at their end
-// whatever the actions, over two-step rollouts. A first step never shares a rollout with its
-// episode's end, so its value can only learn gamma^2 through the value of the state after the
-// rollout. Measured (steps 0 / 1 / 2): 0.980 / 0.990 / 1.000 on both OpenBLAS's AVX2 and AVX-512
-// kernels; with the bootstrap left out 0.00 / 0.50 / 1.00; with one taken across an episode's end
-// 2.4 / 2.7 / 2.2; with the bootstrap's step index wrong (0) 7.7 / 4.2 / 1.0.
+// whatever the actions, over two-step rollouts, gamma 0.5. A first step never shares a rollout
+// with its episode's end, so its value can only learn gamma^2 through the value of the state after
+// the rollout. Measured (steps 0 / 1 / 2): 0.250 / 0.500 / 1.000 on both OpenBLAS's AVX2 and
+// AVX-512 kernels; with the bootstrap left out 0.00 / 0.25 / 1.00; taken across an episode's end
+// 0.27 / 0.55 / 1.07; at the step index before the rollout's end 0.03 / 0.32 / 1.00, at 0 -0.04 /
+// 0.22 / 1.00. Not caught: the bootstrap run from another recurrent state (the rollout's first,
+// 0.247 / 0.494 / 0.999), since the value head reads the step index and the frames are noise.
 TEST(A3C, TheCriticLearnsReturnsThatBootstrapPastTheRolloutsEnd) {
   auto paid_at_end = [](int) {
     auto envs = std::make_unique<testing::ScriptedEnvBatch>(8, kFrame, 3);
@@ -149,6 +151,7 @@ TEST(A3C, TheCriticLearnsReturnsThatBootstrapPastTheRolloutsEnd) {
   cfg.segment_updates = kUpdates;  // no reseed cutting episodes short
   cfg.lr = 3e-3;
   cfg.lr_schedule = "linear";  // annealed, so the values settle on the mean targets, not the last few
+  cfg.gamma = 0.5;  // targets far apart, so a bootstrap from the wrong step misses them by more than 0.02
   A3CTrainer trainer(cfg, b, nullptr);
   trainer.train(paid_at_end);
   PolicyBundle trained = trainer.bundle();
@@ -158,9 +161,9 @@ TEST(A3C, TheCriticLearnsReturnsThatBootstrapPastTheRolloutsEnd) {
   const double g = cfg.gamma;
   const std::string seen =
       "values " + std::to_string(v[0]) + ", " + std::to_string(v[1]) + ", " + std::to_string(v[2]);
-  EXPECT_NEAR(v[0], g * g, 0.05) << seen;
-  EXPECT_NEAR(v[1], g, 0.05) << seen;
-  EXPECT_NEAR(v[2], 1.0, 0.05) << seen;
+  EXPECT_NEAR(v[0], g * g, 0.02) << seen;
+  EXPECT_NEAR(v[1], g, 0.02) << seen;
+  EXPECT_NEAR(v[2], 1.0, 0.02) << seen;
 }
 
 // SGD holds no state, so nothing else would notice if its steps went nowhere or were scaled:

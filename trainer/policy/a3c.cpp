@@ -473,7 +473,7 @@ TrainCounters A3CTrainer::train(const EnvBatchFactory& make_envs) {
     if (log && (moved || !final_row) && !m.recent.empty())
       log->append({now, steps, m.bundle.counters.updates, m.bundle.counters.episodes, reward, acc, rate, entropy});
     if (cfg.quiet) return;
-    if (final_row && steps == first_steps) {
+    if (final_row && first_steps >= cfg.total_steps) {
       // A rerun of a finished run: say so, rather than "0 steps/s over this run".
       std::printf("done: the run already holds %lld env steps, at or past the budget of %lld; nothing to train "
                   "(to extend it, pass a larger --steps)\n",
