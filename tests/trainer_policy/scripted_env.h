@@ -8,6 +8,7 @@
 #pragma once
 
 #include <chrono>
+#include <optional>
 #include <random>
 #include <thread>
 #include <vector>
@@ -43,7 +44,7 @@ class ScriptedEnvBatch : public EnvBatch {
         continue;
       }
       const bool ok = correct_so_far_[e] == episode_steps_;
-      const double reward = has_final_reward_    ? final_reward_
+      const double reward = final_reward_        ? *final_reward_
                             : episode_steps_ == 1 ? (ok ? 1.0 : -0.2)
                                                   : double(correct_so_far_[e]) / episode_steps_;
       new_episode(e, results_[e]);
@@ -57,10 +58,7 @@ class ScriptedEnvBatch : public EnvBatch {
   long steps() const { return steps_; }
   // A slower env (each step sleeps), to make workers' rollouts take different times.
   void set_step_delay(std::chrono::microseconds delay) { delay_ = delay; }
-  void set_final_reward(double reward) {
-    has_final_reward_ = true;
-    final_reward_ = reward;
-  }
+  void set_final_reward(double reward) { final_reward_ = reward; }
 
  private:
   void new_episode(size_t e, StepResult& r) {
@@ -81,8 +79,7 @@ class ScriptedEnvBatch : public EnvBatch {
   std::vector<int> correct_so_far_;
   long steps_ = 0;
   std::chrono::microseconds delay_{0};
-  bool has_final_reward_ = false;
-  double final_reward_ = 0.0;
+  std::optional<double> final_reward_;  // unset: the reward scores the actions
 };
 
 }  // namespace langground::trainer::testing
