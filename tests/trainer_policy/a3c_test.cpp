@@ -1,10 +1,12 @@
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <cmath>
 #include <cstdlib>
 #include <fstream>
+#include <numeric>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -107,25 +109,37 @@ TEST(A3C, DelayedRewardsAcrossRolloutBoundariesAreLearned) {
   EXPECT_GT(after, 0.8) << "before " << before;
 }
 
-// The critic's values along a fresh episode of `steps` steps (the mean over 8 envs), carrying the
-// recurrent state the way the rollouts do.
-std::vector<double> episode_values(PolicyBundle& b, testing::ScriptedEnvBatch& envs, int steps) {
+// The critic's values along a fresh episode of `steps` steps, [step][env], carrying the recurrent
+// state the way the rollouts do. `white_start` (if given) gets which envs began on a white frame.
+std::vector<std::vector<double>> values_per_env(PolicyBundle& b, testing::ScriptedEnvBatch& envs, int steps,
+                                                std::vector<bool>* white_start = nullptr) {
   torch::NoGradGuard ng;
   InstructionTable table(&b.vocab);
   RecurrentState state = b.net->initial_state(static_cast<int64_t>(envs.size()));
   const std::vector<StepResult>* obs = &envs.reset(7);
-  std::vector<double> values;
+  if (white_start)
+    for (const StepResult& r : *obs) white_start->push_back(r.observation.rgb[0] == 0xFF);
+  std::vector<std::vector<double>> values;
   for (int t = 0; t < steps; ++t) {
     auto ids = torch::empty({static_cast<int64_t>(obs->size())}, torch::kInt64);
     auto time = torch::full({static_cast<int64_t>(obs->size())}, t, torch::kInt64);
     for (size_t e = 0; e < obs->size(); ++e) ids[e] = table.id((*obs)[e].observation.instruction);
     const at::Tensor ins = b.net->embed_instructions(table.tokens(), table.lengths()).index_select(0, ids);
     PolicyStep out = b.net->step(policy_features(*obs, nullptr), ins, time, state);
-    values.push_back(out.value.mean().item<double>());
+    auto v = out.value.contiguous();
+    values.emplace_back(v.data_ptr<float>(), v.data_ptr<float>() + v.numel());
     state = out.next;
     obs = &envs.step(std::vector<int>(envs.size(), 0));
   }
   return values;
+}
+
+// The same, averaged over the envs.
+std::vector<double> episode_values(PolicyBundle& b, testing::ScriptedEnvBatch& envs, int steps) {
+  std::vector<double> means;
+  for (const std::vector<double>& at_step : values_per_env(b, envs, steps))
+    means.push_back(std::accumulate(at_step.begin(), at_step.end(), 0.0) / at_step.size());
+  return means;
 }
 
 // The bootstrap, checked through what the critic learns rather than through a policy (whose
@@ -135,8 +149,9 @@ std::vector<double> episode_values(PolicyBundle& b, testing::ScriptedEnvBatch& e
 // the rollout. Measured (steps 0 / 1 / 2): 0.250 / 0.500 / 1.000 on both OpenBLAS's AVX2 and
 // AVX-512 kernels; with the bootstrap left out 0.00 / 0.25 / 1.00; taken across an episode's end
 // 0.27 / 0.55 / 1.07; at the step index before the rollout's end 0.03 / 0.32 / 1.00, at 0 -0.04 /
-// 0.22 / 1.00. Not caught: the bootstrap run from another recurrent state (the rollout's first,
-// 0.247 / 0.494 / 0.999), since the value head reads the step index and the frames are noise.
+// 0.22 / 1.00. Not caught here: the bootstrap run from another recurrent state (the rollout's
+// first, 0.247 / 0.494 / 0.999), since the value head reads the step index and the frames are
+// noise; the next test catches it.
 TEST(A3C, TheCriticLearnsReturnsThatBootstrapPastTheRolloutsEnd) {
   auto paid_at_end = [](int) {
     auto envs = std::make_unique<testing::ScriptedEnvBatch>(8, kFrame, 3);
@@ -164,6 +179,49 @@ TEST(A3C, TheCriticLearnsReturnsThatBootstrapPastTheRolloutsEnd) {
   EXPECT_NEAR(v[0], g * g, 0.02) << seen;
   EXPECT_NEAR(v[1], g, 0.02) << seen;
   EXPECT_NEAR(v[2], 1.0, 0.02) << seen;
+}
+
+// The bootstrap's recurrent state: two-step episodes that pay 1 at their end after a white first
+// frame and 0 after a black one (the second frame is grey), three-step rollouts, gamma 0.5. A
+// rollout that ends on a first step bootstraps from a second step whose frame says nothing: only
+// the recurrent state after the rollout knows what it pays, so one first step in three learns its
+// value through it. Measured (first / second step, white start; black start): 0.500 / 1.000;
+// 0.000 / 0.000. Bootstrapped from the rollout's first recurrent state, or from the last step's
+// input state (both the fresh state of an episode begun there): 0.41 / 0.99; 0.08 / 0.00. With the
+// bootstrap left out: 0.33 / 1.00; 0.00 / 0.00. The test above does not see the state: its value
+// head reads the step index.
+TEST(A3C, TheBootstrapCarriesTheRolloutsLastRecurrentState) {
+  auto paid_by_first_frame = [](int) {
+    auto envs = std::make_unique<testing::ScriptedEnvBatch>(8, kFrame, 2);
+    envs->set_paid_by_first_frame();
+    return envs;
+  };
+  PolicyBundle b = fresh_bundle(1);
+  constexpr int kUpdates = 300;
+  A3CConfig cfg = small_config(kUpdates, "");
+  cfg.rollout = 3;
+  cfg.total_steps = kUpdates * cfg.rollout * cfg.envs_per_worker;
+  cfg.segment_updates = kUpdates;  // no reseed cutting episodes short
+  cfg.lr = 3e-3;
+  cfg.lr_schedule = "linear";
+  cfg.gamma = 0.5;
+  A3CTrainer trainer(cfg, b, nullptr);
+  trainer.train(paid_by_first_frame);
+  PolicyBundle trained = trainer.bundle();
+  testing::ScriptedEnvBatch envs(8, kFrame, 2);
+  envs.set_paid_by_first_frame();
+  std::vector<bool> white;
+  const std::vector<std::vector<double>> v = values_per_env(trained, envs, 2, &white);
+  ASSERT_NE(std::count(white.begin(), white.end(), true), 0) << "no white first frame among the 8 envs";
+  ASSERT_NE(std::count(white.begin(), white.end(), false), 0) << "no black first frame among the 8 envs";
+  const double g = cfg.gamma;
+  for (size_t e = 0; e < white.size(); ++e) {
+    const double paid = white[e] ? 1.0 : 0.0;
+    const std::string seen = std::string(white[e] ? "white" : "black") + " start, values " + std::to_string(v[0][e]) +
+                             ", " + std::to_string(v[1][e]);
+    EXPECT_NEAR(v[0][e], g * paid, 0.03) << seen;
+    EXPECT_NEAR(v[1][e], paid, 0.03) << seen;
+  }
 }
 
 // SGD holds no state, so nothing else would notice if its steps went nowhere or were scaled:

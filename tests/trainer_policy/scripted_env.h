@@ -5,8 +5,10 @@
 // correct actions, a success when all are) comes only at the last step, 0 before, so the credit
 // has to travel back through the returns. `set_final_reward(r)` makes that last reward r whatever
 // the actions were, so the true values depend on the step alone (a regression target, not a policy).
+// `set_paid_by_first_frame()` makes it depend on memory too: see there.
 #pragma once
 
+#include <algorithm>
 #include <chrono>
 #include <optional>
 #include <random>
@@ -24,7 +26,13 @@ class ScriptedEnvBatch : public EnvBatch {
     return k;
   }
   ScriptedEnvBatch(size_t n, int size, int episode_steps = 1)
-      : n_(n), size_(size), episode_steps_(episode_steps), results_(n), correct_(n), correct_so_far_(n) {}
+      : n_(n),
+        size_(size),
+        episode_steps_(episode_steps),
+        results_(n),
+        correct_(n),
+        correct_so_far_(n),
+        white_start_(n) {}
   size_t size() const override { return n_; }
   const std::vector<StepResult>& reset(uint64_t seed) override {
     rng_.seed(seed);
@@ -36,17 +44,20 @@ class ScriptedEnvBatch : public EnvBatch {
     for (size_t e = 0; e < n_; ++e) {
       const int t = results_[e].observation.step;
       correct_so_far_[e] = (t == 0 ? 0 : correct_so_far_[e]) + (actions[e] == correct_[e]);
-      if (t + 1 < episode_steps_) {  // the same frame and instruction, one step on, no reward yet
+      if (t + 1 < episode_steps_) {  // the same frame (or grey) and instruction, one step on, no reward yet
+        auto& rgb = results_[e].observation.rgb;
         results_[e].observation.step = t + 1;
+        if (paid_by_first_frame_) std::fill(rgb.begin(), rgb.end(), 0x80);
         results_[e].reward = 0.0;
         results_[e].terminated = false;  // the result still holds the last episode's end
         results_[e].info.success = false;
         continue;
       }
       const bool ok = correct_so_far_[e] == episode_steps_;
-      const double reward = final_reward_        ? *final_reward_
-                            : episode_steps_ == 1 ? (ok ? 1.0 : -0.2)
-                                                  : double(correct_so_far_[e]) / episode_steps_;
+      const double reward = paid_by_first_frame_ ? (white_start_[e] ? 1.0 : 0.0)
+                            : final_reward_        ? *final_reward_
+                            : episode_steps_ == 1  ? (ok ? 1.0 : -0.2)
+                                                   : double(correct_so_far_[e]) / episode_steps_;
       new_episode(e, results_[e]);
       results_[e].reward = reward;
       results_[e].terminated = true;
@@ -59,6 +70,10 @@ class ScriptedEnvBatch : public EnvBatch {
   // A slower env (each step sleeps), to make workers' rollouts take different times.
   void set_step_delay(std::chrono::microseconds delay) { delay_ = delay; }
   void set_final_reward(double reward) { final_reward_ = reward; }
+  // Each episode's first frame is white or black (even odds) and its later frames are grey; its
+  // last step pays 1 after a white first frame and 0 after a black one, whatever the actions. Past
+  // the first step only the recurrent state knows what the episode will pay.
+  void set_paid_by_first_frame() { paid_by_first_frame_ = true; }
 
  private:
   void new_episode(size_t e, StepResult& r) {
@@ -66,7 +81,12 @@ class ScriptedEnvBatch : public EnvBatch {
     r = StepResult{};
     r.observation.width = r.observation.height = size_;
     r.observation.rgb.resize(static_cast<size_t>(size_) * size_ * 3);
-    for (auto& b : r.observation.rgb) b = static_cast<uint8_t>(rng_() & 0xFF);
+    if (paid_by_first_frame_) {
+      white_start_[e] = rng_() & 1;
+      std::fill(r.observation.rgb.begin(), r.observation.rgb.end(), white_start_[e] ? 0xFF : 0x00);
+    } else {
+      for (auto& b : r.observation.rgb) b = static_cast<uint8_t>(rng_() & 0xFF);
+    }
     r.observation.instruction = instructions()[correct_[e]];
     r.observation.step = 0;
   }
@@ -80,6 +100,8 @@ class ScriptedEnvBatch : public EnvBatch {
   long steps_ = 0;
   std::chrono::microseconds delay_{0};
   std::optional<double> final_reward_;  // unset: the reward scores the actions
+  bool paid_by_first_frame_ = false;
+  std::vector<char> white_start_;
 };
 
 }  // namespace langground::trainer::testing
