@@ -182,14 +182,16 @@ TEST(A3C, TheCriticLearnsReturnsThatBootstrapPastTheRolloutsEnd) {
 }
 
 // The bootstrap's recurrent state: two-step episodes that pay 1 at their end after a white first
-// frame and 0 after a black one (the second frame is grey), three-step rollouts, gamma 0.5. A
-// rollout that ends on a first step bootstraps from a second step whose frame says nothing: only
-// the recurrent state after the rollout knows what it pays, so one first step in three learns its
-// value through it. Measured (first / second step, white start; black start): 0.500 / 1.000;
-// 0.000 / 0.000. Bootstrapped from the rollout's first recurrent state, or from the last step's
-// input state (both the fresh state of an episode begun there): 0.41 / 0.99; 0.08 / 0.00. With the
-// bootstrap left out: 0.33 / 1.00; 0.00 / 0.00. The test above does not see the state: its value
-// head reads the step index.
+// frame and 0 after a black one (the second frame is grey), three-step rollouts, gamma 0.5. Every
+// other rollout ends on a first step and bootstraps from a second step whose frame says nothing:
+// only the recurrent state after the rollout knows what it pays, so one first step in three (the
+// rollout's last) gets its return only through the bootstrap. Measured (first / second step, white
+// start; black start), the same on OpenBLAS's AVX2 and AVX-512 kernels: 0.500 / 1.000; 0.000 /
+// 0.000. A bootstrap value Vb that ignores the state pulls the first steps to (0.5 + 0.5 + 0.5 Vb)
+// / 3 and 0.5 Vb / 3, which no Vb keeps within 0.03 of both 0.5 and 0: from the rollout's first
+// recurrent state, or from the last step's input state (both zero: an episode began at each),
+// 0.41 / 0.99; 0.08 / 0.00. With the bootstrap left out: 0.33 / 1.00; 0.00 / 0.00. The test above
+// does not see the state: its value head reads the step index.
 TEST(A3C, TheBootstrapCarriesTheRolloutsLastRecurrentState) {
   auto paid_by_first_frame = [](int) {
     auto envs = std::make_unique<testing::ScriptedEnvBatch>(8, kFrame, 2);

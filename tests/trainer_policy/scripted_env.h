@@ -1,11 +1,11 @@
 // A tiny scripted EnvBatch for policy tests: episodes whose correct action is named by the
-// instruction ("turn left" -> 0, "turn right" -> 1, "go forward" -> 2). Frames are noise: only the
-// instruction, through the gated attention, tells the actions apart. One-step episodes by
-// default; with `episode_steps` L > 1 every step's action counts but the reward (the fraction of
-// correct actions, a success when all are) comes only at the last step, 0 before, so the credit
-// has to travel back through the returns. `set_final_reward(r)` makes that last reward r whatever
+// instruction ("turn left" -> 0, "turn right" -> 1, "go forward" -> 2). Frames are noise (unless
+// set_paid_by_first_frame): only the instruction, through the gated attention, tells the actions
+// apart. One-step episodes by default; with `episode_steps` L > 1 every step's action counts but
+// the reward (the fraction of correct actions, a success when all are) comes only at the last
+// step, 0 before, so the credit has to travel back through the returns. `set_final_reward(r)` makes that last reward r whatever
 // the actions were, so the true values depend on the step alone (a regression target, not a policy).
-// `set_paid_by_first_frame()` makes it depend on memory too: see there.
+// `set_paid_by_first_frame()` makes the true values depend on memory too: see there.
 #pragma once
 
 #include <algorithm>
@@ -72,7 +72,8 @@ class ScriptedEnvBatch : public EnvBatch {
   void set_final_reward(double reward) { final_reward_ = reward; }
   // Each episode's first frame is white or black (even odds) and its later frames are grey; its
   // last step pays 1 after a white first frame and 0 after a black one, whatever the actions. Past
-  // the first step only the recurrent state knows what the episode will pay.
+  // the first step only the recurrent state knows what the episode will pay. Overrides
+  // set_final_reward.
   void set_paid_by_first_frame() { paid_by_first_frame_ = true; }
 
  private:
