@@ -395,15 +395,18 @@ TEST(ServerIntegration, AnEnvCreatedAfterItsRequestTimedOutIsClosed) {
   ClientOptions impatient = client_options(domain, "impatient");
   impatient.request_timeout = 0ms;  // gives up at once: every reply comes late
   Client client(impatient);
-  int timed_out = 0;
-  for (int attempt = 0; attempt < 5; ++attempt) {
+  // Even at 0 ms a reply can beat the first look for it (the caller descheduled between the send
+  // and the wait, on a loaded machine): such an env is closed by its handle here, so keep creating
+  // until five have timed out.
+  int timed_out = 0, attempts = 0;
+  for (; timed_out < 5 && attempts < 20; ++attempts) {
     try {
-      Env env = client.make_env(env_options(server.id(), static_cast<uint64_t>(attempt), 320, 240));
+      Env env = client.make_env(env_options(server.id(), static_cast<uint64_t>(attempts), 320, 240));
     } catch (const TimeoutError&) {
       ++timed_out;
     }
   }
-  ASSERT_EQ(timed_out, 5);
+  ASSERT_EQ(timed_out, 5) << "in " << attempts << " creates";
   // Statuses published after the creates (every 100 ms): without the close they report 5 open.
   std::this_thread::sleep_for(400ms);
   EXPECT_EQ(wait_for_envs_open(observer, server.id(), 0, 10s), 0) << timed_out << " creates timed out";
