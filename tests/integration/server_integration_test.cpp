@@ -393,7 +393,7 @@ TEST(ServerIntegration, AnEnvCreatedAfterItsRequestTimedOutIsClosed) {
   ServerProcess server(kServer, domain, {"--status-ms", "100"});
   Client observer(client_options(domain, "observer"));
   ClientOptions impatient = client_options(domain, "impatient");
-  impatient.request_timeout = 0ms;  // gives up at once: every reply comes late
+  impatient.request_timeout = 0ms;  // gives up at once: nearly every reply comes late
   Client client(impatient);
   // Even at 0 ms a reply can beat the first look for it (the caller descheduled between the send
   // and the wait, on a loaded machine): such an env is closed by its handle here, so keep creating
