@@ -142,6 +142,19 @@ std::vector<double> episode_values(PolicyBundle& b, testing::ScriptedEnvBatch& e
   return means;
 }
 
+// The critic checks' training: 300 updates of `rollout`-step rollouts over 8 envs.
+A3CConfig critic_config(int rollout) {
+  constexpr int kUpdates = 300;
+  A3CConfig cfg = small_config(kUpdates, "");
+  cfg.rollout = rollout;
+  cfg.total_steps = kUpdates * cfg.rollout * cfg.envs_per_worker;
+  cfg.segment_updates = kUpdates;  // no reseed cutting episodes short
+  cfg.lr = 3e-3;
+  cfg.lr_schedule = "linear";  // annealed, so the values settle on the mean targets, not the last few
+  cfg.gamma = 0.5;  // targets far apart, so a bootstrap from the wrong step misses them by more than 0.02
+  return cfg;
+}
+
 // The bootstrap, checked through what the critic learns rather than through a policy (whose
 // learning speed depends on the BLAS's rounding): three-step episodes that pay 1 at their end
 // whatever the actions, over two-step rollouts, gamma 0.5. A first step never shares a rollout
@@ -159,14 +172,7 @@ TEST(A3C, TheCriticLearnsReturnsThatBootstrapPastTheRolloutsEnd) {
     return envs;
   };
   PolicyBundle b = fresh_bundle(1);
-  constexpr int kUpdates = 300;
-  A3CConfig cfg = small_config(kUpdates, "");
-  cfg.rollout = 2;
-  cfg.total_steps = kUpdates * cfg.rollout * cfg.envs_per_worker;
-  cfg.segment_updates = kUpdates;  // no reseed cutting episodes short
-  cfg.lr = 3e-3;
-  cfg.lr_schedule = "linear";  // annealed, so the values settle on the mean targets, not the last few
-  cfg.gamma = 0.5;  // targets far apart, so a bootstrap from the wrong step misses them by more than 0.02
+  const A3CConfig cfg = critic_config(2);
   A3CTrainer trainer(cfg, b, nullptr);
   trainer.train(paid_at_end);
   PolicyBundle trained = trainer.bundle();
@@ -199,14 +205,7 @@ TEST(A3C, TheBootstrapCarriesTheRolloutsLastRecurrentState) {
     return envs;
   };
   PolicyBundle b = fresh_bundle(1);
-  constexpr int kUpdates = 300;
-  A3CConfig cfg = small_config(kUpdates, "");
-  cfg.rollout = 3;
-  cfg.total_steps = kUpdates * cfg.rollout * cfg.envs_per_worker;
-  cfg.segment_updates = kUpdates;  // no reseed cutting episodes short
-  cfg.lr = 3e-3;
-  cfg.lr_schedule = "linear";
-  cfg.gamma = 0.5;
+  const A3CConfig cfg = critic_config(3);
   A3CTrainer trainer(cfg, b, nullptr);
   trainer.train(paid_by_first_frame);
   PolicyBundle trained = trainer.bundle();
