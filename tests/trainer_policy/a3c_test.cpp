@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstdlib>
 #include <fstream>
+#include <functional>
 #include <numeric>
 #include <sstream>
 #include <string>
@@ -155,6 +156,15 @@ A3CConfig critic_config(int rollout) {
   return cfg;
 }
 
+// A fresh tiny policy trained by `cfg` on envs that `make_envs` makes (also the evaluation's envs).
+PolicyBundle trained_critic(const A3CConfig& cfg,
+                            const std::function<std::unique_ptr<testing::ScriptedEnvBatch>()>& make_envs) {
+  PolicyBundle b = fresh_bundle(1);
+  A3CTrainer trainer(cfg, b, nullptr);
+  trainer.train([&](int) { return make_envs(); });
+  return trainer.bundle();
+}
+
 // The bootstrap, checked through what the critic learns rather than through a policy (whose
 // learning speed depends on the BLAS's rounding): three-step episodes that pay 1 at their end
 // whatever the actions, over two-step rollouts, gamma 0.5. A first step never shares a rollout
@@ -166,19 +176,14 @@ A3CConfig critic_config(int rollout) {
 // first, 0.247 / 0.494 / 0.999), since the value head reads the step index and the frames are
 // noise; the next test catches it.
 TEST(A3C, TheCriticLearnsReturnsThatBootstrapPastTheRolloutsEnd) {
-  auto paid_at_end = [](int) {
+  auto paid_at_end = [] {
     auto envs = std::make_unique<testing::ScriptedEnvBatch>(8, kFrame, 3);
     envs->set_final_reward(1.0);
     return envs;
   };
-  PolicyBundle b = fresh_bundle(1);
   const A3CConfig cfg = critic_config(2);
-  A3CTrainer trainer(cfg, b, nullptr);
-  trainer.train(paid_at_end);
-  PolicyBundle trained = trainer.bundle();
-  testing::ScriptedEnvBatch envs(8, kFrame, 3);
-  envs.set_final_reward(1.0);
-  const std::vector<double> v = episode_values(trained, envs, 3);
+  PolicyBundle trained = trained_critic(cfg, paid_at_end);
+  const std::vector<double> v = episode_values(trained, *paid_at_end(), 3);
   const double g = cfg.gamma;
   const std::string seen =
       "values " + std::to_string(v[0]) + ", " + std::to_string(v[1]) + ", " + std::to_string(v[2]);
@@ -199,20 +204,15 @@ TEST(A3C, TheCriticLearnsReturnsThatBootstrapPastTheRolloutsEnd) {
 // 0.41 / 0.99; 0.08 / 0.00. With the bootstrap left out: 0.33 / 1.00; 0.00 / 0.00. The test above
 // does not see the state: its value head reads the step index.
 TEST(A3C, TheBootstrapCarriesTheRolloutsLastRecurrentState) {
-  auto paid_by_first_frame = [](int) {
+  auto paid_by_first_frame = [] {
     auto envs = std::make_unique<testing::ScriptedEnvBatch>(8, kFrame, 2);
     envs->set_paid_by_first_frame();
     return envs;
   };
-  PolicyBundle b = fresh_bundle(1);
   const A3CConfig cfg = critic_config(3);
-  A3CTrainer trainer(cfg, b, nullptr);
-  trainer.train(paid_by_first_frame);
-  PolicyBundle trained = trainer.bundle();
-  testing::ScriptedEnvBatch envs(8, kFrame, 2);
-  envs.set_paid_by_first_frame();
+  PolicyBundle trained = trained_critic(cfg, paid_by_first_frame);
   std::vector<bool> white;
-  const std::vector<std::vector<double>> v = values_per_env(trained, envs, 2, &white);
+  const std::vector<std::vector<double>> v = values_per_env(trained, *paid_by_first_frame(), 2, &white);
   ASSERT_NE(std::count(white.begin(), white.end(), true), 0) << "no white first frame among the 8 envs";
   ASSERT_NE(std::count(white.begin(), white.end(), false), 0) << "no black first frame among the 8 envs";
   const double g = cfg.gamma;
