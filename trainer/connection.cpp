@@ -4,8 +4,9 @@
 
 #include <algorithm>
 #include <chrono>
-#include <thread>
 #include <cstdio>
+#include <filesystem>
+#include <thread>
 
 #include "server/service/private_domain.h"
 #include "server/sim/scenario.h"
@@ -17,7 +18,11 @@ void add_connection_flags(ArgParser& args) {
   args.flag("server", "embedded|remote", "start a server in this process, or use running ones", "embedded")
       .flag("domain", "N", "DDS domain id (0..232); embedded default: a free private one in 20..219, reserved for this process", "-1")
       .flag("profile", "FILE", "Fast DDS XML profile for multi-host set-ups (remote only)", "")
-      .flag("server-workers", "N", "embedded server's worker threads (0: one per core)", "0");
+      .flag("server-workers", "N", "embedded server's worker threads (0: one per core)", "0")
+      .flag("scenario-dir", "DIR",
+            "embedded server: also offer the scenarios in DIR (one JSON file each, named after its scenario, "
+            "as langground-server --scenario-dir)",
+            "");
 }
 
 ConnectionOptions connection_options(const ArgParser& args) {
@@ -30,6 +35,15 @@ ConnectionOptions connection_options(const ArgParser& args) {
   if (o.domain < -1 || o.domain > 232) throw UsageError("--domain " + std::to_string(o.domain) + ": expected 0..232");
   o.profile = args.str("profile");
   o.server_workers = args.int32("server-workers");
+  o.scenario_dir = args.str("scenario-dir");
+  if (!o.scenario_dir.empty()) {
+    // A remote server has its own directory; the embedded one would create a missing one, empty.
+    if (!o.embedded)
+      throw UsageError("--scenario-dir " + o.scenario_dir +
+                       ": only for --server embedded (start a remote one with langground-server --scenario-dir)");
+    if (!std::filesystem::is_directory(o.scenario_dir))
+      throw UsageError("--scenario-dir " + o.scenario_dir + ": no such directory");
+  }
   return o;
 }
 
@@ -50,6 +64,7 @@ std::unique_ptr<Client> connect(const ConnectionOptions& o) {
   c.profile_file = o.profile;
   c.embedded_server = o.embedded;
   c.embedded_workers = o.server_workers;
+  c.embedded_scenario_dir = o.scenario_dir;
   c.name = "langground-train";
   auto client = std::make_unique<Client>(c);
   std::vector<ServerInfo> servers = client->wait_for_servers(1, std::chrono::seconds(20));

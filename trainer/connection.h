@@ -17,9 +17,11 @@ struct ConnectionOptions {
   int domain = -1;       // -1: embedded reserves a private domain (20..219, once per process); remote uses 0
   std::string profile;   // Fast DDS XML for multi-host set-ups (remote only)
   int server_workers = 0;
+  std::string scenario_dir;  // the embedded server's scenarios besides the benchmark (embedded only)
 };
 
-// Adds --server embedded|remote, --domain, --profile, --server-workers to a command's flags.
+// Adds --server embedded|remote, --domain, --profile, --server-workers, --scenario-dir to a
+// command's flags.
 void add_connection_flags(ArgParser& args);
 ConnectionOptions connection_options(const ArgParser& args);
 

@@ -104,6 +104,7 @@ ClientCore::ClientCore(const ClientOptions& options) : options_(options), id_(se
     EmbeddedServerOptions eo;
     eo.domain = options_.domain;
     eo.workers = options_.embedded_workers;
+    eo.scenario_dir = options_.embedded_scenario_dir;
     eo.profile_file = options_.profile_file;
     eo.profile_name = options_.profile_name;
     embedded_ = std::make_unique<EmbeddedServer>(eo);

@@ -1,10 +1,15 @@
 // The SDK against an embedded server (same DDS path as a remote one, in this process).
+#include <stdlib.h>
+
 #include <chrono>
+#include <filesystem>
+#include <fstream>
 #include <set>
 
 #include <gtest/gtest.h>
 
 #include "langground/langground.h"
+#include "server/sim/scenario.h"
 #include "tests/integration/test_domain.h"
 
 namespace langground {
@@ -57,6 +62,37 @@ TEST(ClientSdk, EmbeddedServerIsListedAndServesEpisodes) {
   const std::vector<uint8_t> frame_a = env.reset(123).observation.rgb;
   const std::vector<uint8_t> frame_b = env.reset(123).observation.rgb;
   EXPECT_EQ(frame_a, frame_b);
+}
+
+TEST(ClientSdk, TheEmbeddedServerOffersTheScenariosOfItsDirectory) {
+  struct ScenarioDir {
+    std::string path;
+    ScenarioDir() {
+      char tmpl[] = "/tmp/langground-sdk-scenarios-XXXXXX";
+      if (!::mkdtemp(tmpl)) throw std::runtime_error("mkdtemp failed");
+      path = tmpl;
+    }
+    ~ScenarioDir() { std::filesystem::remove_all(path); }
+  } dir;
+  // A copy of the benchmark under its own name, with longer episodes to tell it apart.
+  sim::Scenario longer = sim::benchmark_scenario();
+  longer.name = "long-episodes";
+  longer.max_steps = 45;
+  std::ofstream(dir.path + "/long-episodes.json") << sim::scenario_to_json(longer);
+  ClientOptions o = embedded_options();
+  o.embedded_scenario_dir = dir.path;
+  Client client(o);
+  std::set<std::string> names;
+  for (const ScenarioInfo& info : client.list_scenarios()) names.insert(info.name);
+  EXPECT_EQ(names, (std::set<std::string>{"benchmark", "long-episodes"}));
+  EnvOptions eo;
+  eo.scenario = "long-episodes";
+  eo.width = 32;
+  eo.height = 24;
+  Env env = client.make_env(eo);
+  EXPECT_EQ(env.spec().scenario, "long-episodes");
+  EXPECT_EQ(env.spec().max_steps, 45);
+  EXPECT_EQ(client.make_env(EnvOptions{}).spec().max_steps, 30) << "the benchmark stays as it is";
 }
 
 TEST(ClientSdk, ServerErrorsCarryTheServersMessage) {

@@ -27,7 +27,7 @@ gtest_discover_tests(trainer_model_tests DISCOVERY_TIMEOUT 60)
 
 # collect through the client SDK against an embedded server (DDS builds only).
 if(TARGET langground_client)
-  add_executable(trainer_sdk_tests sdk_collect_test.cpp local_frame_source.cpp)
+  add_executable(trainer_sdk_tests sdk_collect_test.cpp connection_test.cpp local_frame_source.cpp)
   target_link_libraries(trainer_sdk_tests PRIVATE langground_trainer_sdk langground_render GTest::gtest_main)
   gtest_discover_tests(trainer_sdk_tests DISCOVERY_TIMEOUT 30 PROPERTIES TIMEOUT 60)
 endif()

@@ -35,7 +35,10 @@ int cmd_train_policy(int argc, char** argv) {
       .flag("seed", "S", "seed of envs, sampling and initialisation", "1")
       .flag("label", "TEXT", "name in the results table (default: from the encoder)", "")
       .flag("scenario", "NAME", "server scenario", "benchmark")
-      .flag("scenario-file", "FILE", "scenario JSON whose train instructions give the vocabulary", "")
+      .flag("scenario-file", "FILE",
+            "scenario JSON whose train instructions give the vocabulary (default: the benchmark's, or "
+            "DIR/NAME.json for --scenario NAME from --scenario-dir DIR)",
+            "")
       .flag("init-policy", "CKPT", "start from this policy.pt's weights (fresh optimizer and step counters)", "")
       .flag("log-every", "SECONDS", "progress line and CSV row interval", "5");
   add_connection_flags(args);
@@ -64,6 +67,9 @@ int cmd_train_policy(int argc, char** argv) {
   o.label = args.str("label");
   o.scenario = args.str("scenario");
   o.scenario_file = args.str("scenario-file");
+  // A scenario from the embedded server's directory gives the vocabulary unless a file is named.
+  if (o.scenario_file.empty() && o.scenario != "benchmark" && !args.str("scenario-dir").empty())
+    o.scenario_file = args.str("scenario-dir") + "/" + o.scenario + ".json";
   o.init_policy = args.str("init-policy");
   o.log_every_s = args.number("log-every");
   auto client = connect(connection_options(args));

@@ -30,6 +30,9 @@ struct ClientOptions {
   // Start a server inside this process on `domain` (used like a remote one).
   bool embedded_server = false;
   int embedded_workers = 0;
+  // The embedded server's scenarios besides the benchmark, as langground-server --scenario-dir
+  // loads them: one JSON file per scenario, named after it. Empty: the benchmark alone.
+  std::string embedded_scenario_dir;
   // Sent with scenario edits to a server started with --editor-token (empty: none).
   std::string editor_token;
 };
