@@ -1,3 +1,5 @@
+#include <filesystem>
+
 #include "trainer/cli_args.h"
 #include "trainer/commands.h"
 #include "trainer/interrupt.h"
@@ -69,7 +71,8 @@ int cmd_train_policy(int argc, char** argv) {
   o.scenario_file = args.str("scenario-file");
   // A scenario from the embedded server's directory gives the vocabulary unless a file is named.
   if (o.scenario_file.empty() && o.scenario != "benchmark" && !args.str("scenario-dir").empty())
-    o.scenario_file = args.str("scenario-dir") + "/" + o.scenario + ".json";
+    o.scenario_file =
+        (std::filesystem::path(args.str("scenario-dir")) / (o.scenario + ".json")).lexically_normal().string();
   o.init_policy = args.str("init-policy");
   o.log_every_s = args.number("log-every");
   auto client = connect(connection_options(args));
