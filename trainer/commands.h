@@ -15,5 +15,6 @@ int cmd_train_policy(int argc, char** argv);
 int cmd_eval(int argc, char** argv);
 int cmd_report(int argc, char** argv);
 int cmd_run(int argc, char** argv);
+int cmd_weight_instructions(int argc, char** argv);
 
 }  // namespace langground::trainer

@@ -27,6 +27,8 @@ const Command kCommands[] = {
     {"probe", "supervised probe: does a frozen latent hold where the named object is?", cmd_probe},
     {"report", "Table 1 (Markdown + CSV) and Figure 5 from run directories", cmd_report},
     {"run", "the main job: collect, train beta-DRAW, train A3C, evaluate, print the table", cmd_run},
+    {"weight-instructions", "a curriculum scenario: train instructions repeated by a policy's MT errors",
+     cmd_weight_instructions},
 };
 
 void usage(std::FILE* out) {

@@ -8,6 +8,7 @@ if(TARGET langground_policy_core)
     report_test.cpp
     run_record_test.cpp
     scripted_agent_test.cpp
+    instruction_weights_test.cpp
   )
   target_link_libraries(policy_core_tests PRIVATE langground_policy_core nlohmann_json::nlohmann_json GTest::gtest_main)
   gtest_discover_tests(policy_core_tests DISCOVERY_TIMEOUT 60)

@@ -5,6 +5,7 @@ add_library(langground_policy_core STATIC
   a3c_config.cpp
   gae.cpp
   scripted_agent.cpp
+  instruction_weights.cpp
   report.cpp
   run_lock.cpp
   run_record.cpp
@@ -42,6 +43,7 @@ add_library(langground_policy_sdk STATIC
   cmd_bench_conv.cpp
   probe_run.cpp
   cmd_probe.cpp
+  cmd_weight_instructions.cpp
 )
 target_link_libraries(langground_policy_sdk PUBLIC langground_policy langground_trainer_sdk
   PRIVATE nlohmann_json::nlohmann_json)
