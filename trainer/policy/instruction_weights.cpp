@@ -1,5 +1,6 @@
 #include "trainer/policy/instruction_weights.h"
 
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <sstream>

@@ -15,12 +15,13 @@ struct InstructionTally {
   int episodes = 0, successes = 0;
 };
 
-// The per-instruction episodes and successes of an eval result file, and the scenario it ran on.
-// Throws std::runtime_error naming the file if it is not a train-split (MT) result.
+// What weighting needs of an eval result file: the scenario it ran on, and its per-instruction
+// episodes and successes.
 struct TrainEvaluation {
   std::string scenario;
   std::map<std::string, InstructionTally> per_instruction;
 };
+// Throws std::runtime_error naming the file if it cannot be read or is not a train-split (MT) result.
 TrainEvaluation read_train_evaluation(const std::string& eval_json_path);
 
 // Copies of each of `train` (in order): 1 + round(scale x error rate), at most max_copies.
