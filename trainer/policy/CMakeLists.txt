@@ -6,6 +6,7 @@ add_library(langground_policy_core STATIC
   gae.cpp
   scripted_agent.cpp
   instruction_weights.cpp
+  json_file.cpp
   report.cpp
   run_lock.cpp
   run_record.cpp

@@ -2,23 +2,15 @@
 
 #include <algorithm>
 #include <cmath>
-#include <fstream>
 #include <sstream>
 #include <stdexcept>
 
-#include <nlohmann/json.hpp>
+#include "trainer/policy/json_file.h"
 
 namespace langground::trainer {
 
 TrainEvaluation read_train_evaluation(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw std::runtime_error("cannot read the evaluation '" + path + "'");
-  nlohmann::json j;
-  try {
-    in >> j;
-  } catch (const nlohmann::json::exception& e) {
-    throw std::runtime_error("the evaluation '" + path + "' is not JSON: " + e.what());
-  }
+  const nlohmann::json j = read_json_file(path);
   const std::string split = j.value("split", "");
   if (split != "train")
     throw std::runtime_error("the evaluation '" + path + "' is of split '" + split +
@@ -44,7 +36,6 @@ std::vector<int> instruction_copies(const std::vector<sim::Instruction>& train,
     auto it = per_instruction.find(ins.text);
     if (it == per_instruction.end() || it->second.episodes <= 0) {
       unseen << (missing++ ? ", '" : "'") << ins.text << "'";
-      copies.push_back(1);
       continue;
     }
     const double error = 1.0 - static_cast<double>(it->second.successes) / it->second.episodes;

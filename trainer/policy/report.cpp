@@ -11,6 +11,7 @@
 #include <stdexcept>
 #include <utility>
 
+#include "trainer/policy/json_file.h"
 #include "trainer/policy/run_record.h"
 #include "trainer/policy/train_log.h"
 
@@ -34,16 +35,6 @@ const PaperRow kPaper[] = {
     {"beta-DRAW, beta = 50", 1.00, 0.78, 0.86, 0.70},
     {"beta-DRAW, beta = 100", 1.00, 0.82, 0.88, 0.75},
 };
-
-json read_json(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw std::runtime_error("cannot read '" + path + "'");
-  try {
-    return json::parse(in);
-  } catch (const json::exception& e) {
-    throw std::runtime_error("'" + path + "' is not valid JSON: " + e.what());
-  }
-}
 
 bool file_exists(const std::string& path) { return std::ifstream(path).good(); }
 
@@ -201,7 +192,7 @@ std::vector<TableRow> collect_table(const std::vector<std::string>& run_dirs, st
   for (const std::string& dir : run_dirs) {
     auto [seen, first] = given.emplace(std::filesystem::weakly_canonical(dir).string(), dir);
     if (!first) throw std::runtime_error("run '" + dir + "' is given twice (also as '" + seen->second + "')");
-    const json run = read_json(dir + "/run.json");
+    const json run = read_json_file(dir + "/run.json");
     const std::string label = run_field(run, dir, "label");
     const std::string run_difficulty = recorded(run, "difficulty"), run_scenario = recorded(run, "scenario");
     const std::string policy = dir + "/policy.pt";
@@ -211,7 +202,7 @@ std::vector<TableRow> collect_table(const std::vector<std::string>& run_dirs, st
     for (const char* column : kColumns) {
       const std::string path = dir + "/eval-" + column + ".json";
       if (!file_exists(path)) continue;
-      const json e = read_json(path);
+      const json e = read_json_file(path);
       const std::string col = column, difficulty = col.substr(0, col.find('-'));
       const std::string split = col.substr(col.find('-') + 1) == "mt" ? "train" : "test";
       if (!recorded(e, "difficulty").empty() &&
@@ -297,7 +288,7 @@ std::string table_csv(const std::vector<TableRow>& rows) {
 std::vector<std::string> plot_learning_curves(const std::vector<std::string>& run_dirs, const std::string& out_dir) {
   std::map<std::string, std::vector<Curve>> by_difficulty;
   for (const std::string& dir : run_dirs) {
-    const json run = read_json(dir + "/run.json");
+    const json run = read_json_file(dir + "/run.json");
     by_difficulty[run_field(run, dir, "difficulty")].push_back(read_curve(dir, run_field(run, dir, "label")));
   }
   std::vector<std::string> written;
