@@ -332,6 +332,11 @@ TEST(Cli, ExitStatuses) {
   EXPECT_EQ(run_cli("train-draw --data /nonexistent/d --out /tmp/x.pt"), 1);
   // A frame size is the conv probe's; a latent probe is refused before it connects anywhere.
   EXPECT_EQ(run_cli("probe --encoder-ckpt /nonexistent/draw.pt --width 64"), 2);
+  // Its --out is checked before it connects, too: a directory in its place, a file in its folder's.
+  TempDir tmp;
+  std::ofstream(tmp.path + "/file") << "not a folder";
+  EXPECT_EQ(run_cli("probe --encoder-ckpt /nonexistent/draw.pt --out " + tmp.path), 2);
+  EXPECT_EQ(run_cli("probe --encoder-ckpt /nonexistent/draw.pt --out " + tmp.path + "/file/probe.json"), 1);
   // The main job checks what its A3C stage reads before it makes its folder or collects a frame.
   EXPECT_EQ(run_cli("run --difficulty hrad --out /nonexistent/run"), 2);
   EXPECT_EQ(run_cli("run --update-order fifo --out /nonexistent/run"), 2);

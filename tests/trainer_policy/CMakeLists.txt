@@ -32,7 +32,7 @@ endif()
 
 # train-policy and eval through the client SDK against an embedded server (DDS builds only).
 if(TARGET langground_policy_sdk AND TARGET langground_client)
-  add_executable(policy_sdk_tests train_policy_sdk_test.cpp)
+  add_executable(policy_sdk_tests train_policy_sdk_test.cpp probe_run_sdk_test.cpp)
   target_link_libraries(policy_sdk_tests PRIVATE langground_policy_sdk nlohmann_json::nlohmann_json GTest::gtest_main)
   gtest_discover_tests(policy_sdk_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 180)
 endif()

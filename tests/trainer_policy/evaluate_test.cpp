@@ -158,6 +158,15 @@ TEST(Evaluate, WilsonIntervalMatchesKnownValues) {
   wilson_interval(0, 0, &lo, &hi);
   EXPECT_EQ(lo, 0.0);
   EXPECT_EQ(hi, 1.0);
+  // None and all of n: the open end is exactly 0 / 1 for every n, not a rounding away from it.
+  for (int n : {1, 5, 6, 7, 500, 2000}) {
+    wilson_interval(0, n, &lo, &hi);
+    EXPECT_EQ(lo, 0.0) << n;
+    EXPECT_GT(hi, 0.0) << n;
+    wilson_interval(n, n, &lo, &hi);
+    EXPECT_EQ(hi, 1.0) << n;
+    EXPECT_LT(lo, 1.0) << n;
+  }
 }
 
 TEST(Evaluate, RejectsZeroEpisodesAndNoEnvs) {

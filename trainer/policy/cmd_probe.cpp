@@ -1,11 +1,14 @@
 // langground-train probe: how much of the grounding a frozen representation holds, by supervision.
 #include <cstdio>
+#include <filesystem>
 #include <set>
 #include <string>
 
+#include "server/sim/atomic_file.h"
 #include "trainer/cli_args.h"
 #include "trainer/commands.h"
 #include "trainer/connection.h"
+#include "trainer/output_dir.h"
 #include "trainer/policy/probe_run.h"
 
 namespace langground::trainer {
@@ -43,6 +46,15 @@ void print_spread(const LatentSpread& s) {
     std::printf("; the largest is %.2f): every dimension is near-constant (inactive)\n", s.max_std);
 }
 
+// --out is checked before the minutes of frames and fitting: its folder is made (or refused, named)
+// and a directory in its place is refused.
+void prepare_result_path(const std::string& out) {
+  if (out.empty()) return;
+  if (std::filesystem::is_directory(out)) throw UsageError("--out " + out + ": is a directory; expected a file");
+  const std::filesystem::path parent = std::filesystem::path(out).parent_path();
+  if (!parent.empty()) ensure_output_dir(parent.string(), "probe --out");
+}
+
 }  // namespace
 
 int cmd_probe(int argc, char** argv) {
@@ -68,7 +80,8 @@ int cmd_probe(int argc, char** argv) {
       .flag("lr", "LR", "Adam learning rate", "0.001")
       .flag("envs", "N", "envs reset together", "16")
       .flag("seed", "S", "layouts and probe initialisation", "0")
-      .flag("scenario", "NAME", "server scenario", "benchmark");
+      .flag("scenario", "NAME", "server scenario", "benchmark")
+      .flag("out", "FILE", "also write the result as JSON (settings, per-set accuracy with 95% CI, per target)", "");
   add_connection_flags(args);
   if (!args.parse(argc, argv)) return 0;
   if (args.str("encoder") != "conv" && (args.has("width") || args.has("height")))
@@ -89,6 +102,8 @@ int cmd_probe(int argc, char** argv) {
   o.probe.batch = args.integer("batch");
   o.probe.lr = args.number("lr");
   o.probe.seed = o.seed;
+  const std::string out = args.str("out");
+  prepare_result_path(out);
   auto client = connect(connection_options(args));
   const ProbeRunResult r = run_slot_probe(*client, o);
   const std::string what = o.encoder == "conv" ? "the A3C-GA conv network on " + std::to_string(r.frame_width) +
@@ -102,6 +117,10 @@ int cmd_probe(int argc, char** argv) {
               static_cast<long long>(r.fit.total), static_cast<long long>(r.heldout.total),
               static_cast<long long>(r.zsl.total));
   print_scores(r);
+  if (!out.empty()) {
+    sim::write_file_atomically(out, probe_result_json(o, r) + "\n");
+    std::printf("written %s\n", out.c_str());
+  }
   return 0;
 }
 

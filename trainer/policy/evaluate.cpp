@@ -24,8 +24,10 @@ void wilson_interval(int k, int n, double* low, double* high) {
   const double denom = 1 + z * z / n;
   const double centre = (p + z * z / (2.0 * n)) / denom;
   const double half = z * std::sqrt(p * (1 - p) / n + z * z / (4.0 * n * n)) / denom;
-  *low = std::max(0.0, centre - half);
-  *high = std::min(1.0, centre + half);
+  // The interval holds p; clamping to it keeps rounding from lifting the bound of 0 of n off 0
+  // (by ~3e-17) or that of n of n off 1.
+  *low = std::clamp(centre - half, 0.0, p);
+  *high = std::clamp(centre + half, p, 1.0);
 }
 
 std::string EvalResult::to_json() const {

@@ -2,10 +2,12 @@
 
 #include <memory>
 #include <stdexcept>
+#include <nlohmann/json.hpp>
 #include <torch/torch.h>
 
 #include "trainer/connection.h"
 #include "trainer/encoder.h"
+#include "trainer/policy/evaluate.h"
 #include "trainer/policy/observation.h"
 #include "trainer/policy/policy_net.h"
 #include "trainer/policy/scripted_agent.h"
@@ -47,7 +49,46 @@ ProbeSet first_frames(Client& client, const Encoder* encoder, InstructionTable& 
   return set;
 }
 
+nlohmann::json score_json(const ProbeScore& s) {
+  double low = 0, high = 0;
+  wilson_interval(static_cast<int>(s.correct), static_cast<int>(s.total), &low, &high);
+  nlohmann::json per = nlohmann::json::object();
+  for (const auto& [target, counts] : s.per_class)
+    per[target] = {{"correct", counts.first},
+                   {"total", counts.second},
+                   {"accuracy", counts.second ? static_cast<double>(counts.first) / counts.second : 0.0}};
+  return {{"correct", s.correct}, {"total", s.total}, {"accuracy", s.accuracy()},
+          {"ci95", {low, high}},  {"per_target", per}};
+}
+
 }  // namespace
+
+std::string probe_result_json(const ProbeRunOptions& o, const ProbeRunResult& r) {
+  nlohmann::json j{{"encoder", o.encoder},
+                   {"encoder_checkpoint", o.encoder_checkpoint},
+                   {"difficulty", o.difficulty},
+                   {"scenario", o.scenario},
+                   {"seed", o.seed},
+                   {"episodes", {{"fit", o.fit_episodes}, {"heldout", o.heldout_episodes}, {"zsl", o.zsl_episodes}}},
+                   {"epochs", o.probe.epochs},
+                   {"batch", o.probe.batch},
+                   {"lr", o.probe.lr},
+                   {"frame_width", r.frame_width},
+                   {"frame_height", r.frame_height},
+                   {"slots", r.slots},
+                   {"chance", r.slots ? 1.0 / static_cast<double>(r.slots) : 0.0},
+                   {"losses", r.losses},
+                   {"fit", score_json(r.fit)},
+                   {"heldout", score_json(r.heldout)},
+                   {"zsl", score_json(r.zsl)}};
+  if (r.spread.dims > 0)
+    j["latent_spread"] = {{"dims", r.spread.dims},
+                          {"active", r.spread.active},
+                          {"min_std", r.spread.min_std},
+                          {"min_active_std", r.spread.min_active_std},
+                          {"max_std", r.spread.max_std}};
+  return j.dump(1);
+}
 
 ProbeRunResult run_slot_probe(Client& client, const ProbeRunOptions& o) {
   init_torch_runtime(0);

@@ -36,4 +36,9 @@ struct ProbeRunResult {
 
 ProbeRunResult run_slot_probe(Client& client, const ProbeRunOptions& options);
 
+// The run as JSON (what `probe --out` writes): the settings, the frames, the loss per epoch, the
+// latent's spread and, per set, correct / total, accuracy with its 95% Wilson interval and the
+// per-target breakdown, so probes can be compared and tabulated without parsing the printout.
+std::string probe_result_json(const ProbeRunOptions& options, const ProbeRunResult& result);
+
 }  // namespace langground::trainer
