@@ -15,4 +15,9 @@ void ensure_output_dir(const std::string& path, const std::string& what) {
     throw std::runtime_error("cannot use '" + path + "' as the " + what + " directory: it is not a directory");
 }
 
+void ensure_output_file_dir(const std::string& file, const std::string& what) {
+  const std::filesystem::path parent = std::filesystem::path(file).parent_path();
+  if (!parent.empty()) ensure_output_dir(parent.string(), what);
+}
+
 }  // namespace langground::trainer

@@ -10,4 +10,8 @@ namespace langground::trainer {
 // no permission), so a run fails before it trains rather than when it first saves.
 void ensure_output_dir(const std::string& path, const std::string& what);
 
+// The folder of the output file `file` (a result, a checkpoint, a scenario), made as above before
+// the work that fills it, so a bad path costs nothing. A bare file name needs no folder.
+void ensure_output_file_dir(const std::string& file, const std::string& what);
+
 }  // namespace langground::trainer

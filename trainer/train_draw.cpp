@@ -131,7 +131,7 @@ TrainDrawResult train_draw(const TrainDrawOptions& o) {
   } else {
     // Its folder (with any missing parents) now, not at the end of the first epoch: a checkpoint
     // that cannot be written would lose the epoch's minutes.
-    ensure_output_dir(fs::absolute(o.out_path).parent_path().string(), "checkpoint");
+    ensure_output_file_dir(fs::absolute(o.out_path).string(), "checkpoint");
     torch::manual_seed(o.seed);
     model = make_model(config);
   }

@@ -36,5 +36,22 @@ TEST(OutputDir, AFileInTheWayIsAnErrorNamingThePath) {
   EXPECT_THROW(ensure_output_dir("", "run"), std::runtime_error);
 }
 
+TEST(OutputDir, AnOutputFilesFolderIsMadeAndABareNameNeedsNone) {
+  testing::TempDir tmp;
+  ensure_output_file_dir(tmp.path + "/probes/v40/probe.json", "probe result");
+  EXPECT_TRUE(std::filesystem::is_directory(tmp.path + "/probes/v40"));
+  EXPECT_FALSE(std::filesystem::exists(tmp.path + "/probes/v40/probe.json"));  // the file is the caller's
+  EXPECT_NO_THROW(ensure_output_file_dir("probe.json", "probe result"));
+  std::ofstream(tmp.path + "/taken") << "not a directory\n";
+  try {
+    ensure_output_file_dir(tmp.path + "/taken/probe.json", "probe result");
+    FAIL() << "a file was accepted as the result's folder";
+  } catch (const std::runtime_error& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find("probe result"), std::string::npos) << m;
+    EXPECT_NE(m.find(tmp.path + "/taken"), std::string::npos) << m;
+  }
+}
+
 }  // namespace
 }  // namespace langground::trainer

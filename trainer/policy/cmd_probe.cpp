@@ -46,15 +46,6 @@ void print_spread(const LatentSpread& s) {
     std::printf("; the largest is %.2f): every dimension is near-constant (inactive)\n", s.max_std);
 }
 
-// --out is checked before the minutes of frames and fitting: its folder is made (or refused, named)
-// and a directory in its place is refused.
-void prepare_result_path(const std::string& out) {
-  if (out.empty()) return;
-  if (std::filesystem::is_directory(out)) throw UsageError("--out " + out + ": is a directory; expected a file");
-  const std::filesystem::path parent = std::filesystem::path(out).parent_path();
-  if (!parent.empty()) ensure_output_dir(parent.string(), "probe --out");
-}
-
 }  // namespace
 
 int cmd_probe(int argc, char** argv) {
@@ -102,8 +93,12 @@ int cmd_probe(int argc, char** argv) {
   o.probe.batch = args.integer("batch");
   o.probe.lr = args.number("lr");
   o.probe.seed = o.seed;
+  // --out is checked before the minutes of frames and fitting.
   const std::string out = args.str("out");
-  prepare_result_path(out);
+  if (!out.empty()) {
+    if (std::filesystem::is_directory(out)) throw UsageError("--out " + out + ": is a directory; expected a file");
+    ensure_output_file_dir(out, "probe result");
+  }
   auto client = connect(connection_options(args));
   const ProbeRunResult r = run_slot_probe(*client, o);
   const std::string what = o.encoder == "conv" ? "the A3C-GA conv network on " + std::to_string(r.frame_width) +

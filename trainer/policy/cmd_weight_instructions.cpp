@@ -39,7 +39,7 @@ int cmd_weight_instructions(int argc, char** argv) {
                          args.str("eval") + " (1 + round(" + args.str("scale") + " x error), at most " +
                          args.str("max-copies") + " copies)";
   sim::validate_scenario(weighted);
-  if (out.has_parent_path()) ensure_output_dir(out.parent_path().string(), "scenario");
+  ensure_output_file_dir(out.string(), "scenario");
   sim::write_file_atomically(out.string(), sim::scenario_to_json(weighted));
   for (size_t i = 0; i < copies.size(); ++i)
     if (copies[i] > 1) {

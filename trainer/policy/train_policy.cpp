@@ -262,6 +262,7 @@ EvalResult evaluate_policy(Client& client, const EvalOptions& o) {
   // MT and ZSL draw their layouts from different streams: with one seed, the two splits would
   // place the correct object in the same slots episode by episode.
   const uint64_t seed = o.split == "test" ? o.seed ^ 0x9E3779B97F4A7C15ull : o.seed;
+  if (!o.out.empty()) ensure_output_file_dir(o.out, "evaluation result");  // before the episodes, not after
   SdkEnvBatch envs(client, o.envs, env_options(o.scenario, o.difficulty, o.split, width, height, seed, 0.0));
   if (bundle.net && !bundle.net->config().uses_latent() && envs.max_steps() > bundle.net->config().max_steps)
     throw std::invalid_argument("policy " + o.policy + " has a time embedding for episodes of " +
