@@ -63,7 +63,7 @@ int cmd_probe(int argc, char** argv) {
       .flag("width", "PX", "conv only: frame width (0: the conv policy's own)", "0")
       .flag("height", "PX", "conv only: frame height (0: the conv policy's own)", "0")
       .flag("difficulty", "easy|medium|hard", "layout (Easy shows every object in the first frame)", "easy")
-      .flag("fit-episodes", "N", "first frames to fit on", "4000")
+      .flag("fit-episodes", "N", "first frames to fit on; the accuracy rises with more, so compare latents at one size", "4000")
       .flag("heldout-episodes", "N", "first frames of new layouts, train instructions", "1000")
       .flag("zsl-episodes", "N", "first frames with the zero-shot instructions", "1000")
       .flag("epochs", "N", "passes over the fit set", "40")
