@@ -24,7 +24,7 @@ namespace {
 
 constexpr int kFrame = 64;
 
-PolicyBundle fresh_bundle(uint64_t seed) {
+PolicyBundle fresh_bundle(uint64_t seed, int64_t target_slots = 0) {
   torch::manual_seed(seed);
   PolicyBundle b;
   b.vocab = Vocabulary::from_instructions(testing::ScriptedEnvBatch::instructions());
@@ -34,6 +34,7 @@ PolicyBundle fresh_bundle(uint64_t seed) {
   pc.frame_height = pc.frame_width = kFrame;
   pc.hidden = 64;
   pc.gru_dim = 32;
+  pc.target_slots = target_slots;
   b.net = make_policy(pc);
   return b;
 }
@@ -60,6 +61,29 @@ double greedy_accuracy(PolicyBundle& b) {
   testing::ScriptedEnvBatch envs(8, kFrame);
   auto policy = greedy_policy(*b.net, b.vocab, nullptr, envs.size());
   return run_episodes(envs, 240, 99, policy).accuracy;
+}
+
+EnvBatchFactory scripted_envs_with_truth() {
+  return [](int) {
+    auto envs = std::make_unique<testing::ScriptedEnvBatch>(8, kFrame);
+    envs->set_ground_truth();
+    return envs;
+  };
+}
+
+// How often the target head's most likely slot is the label, over the first steps of 64 episodes.
+double target_head_accuracy(PolicyBundle& b) {
+  testing::ScriptedEnvBatch envs(64, kFrame);
+  envs.set_ground_truth();
+  const std::vector<StepResult>& obs = envs.reset(77);
+  InstructionTable table(&b.vocab);
+  auto ids = torch::empty({64}, torch::kInt64);
+  for (int64_t e = 0; e < 64; ++e) ids[e] = table.id(obs[e].observation.instruction);
+  torch::NoGradGuard ng;
+  const at::Tensor ins = b.net->embed_instructions(table.tokens(), table.lengths()).index_select(0, ids);
+  const PolicyStep out =
+      b.net->step(policy_features(obs, nullptr), ins, torch::zeros({64}, torch::kInt64), b.net->initial_state(64));
+  return out.target_logits.argmax(1).eq(target_slot_labels(obs, 3)).to(torch::kDouble).mean().item<double>();
 }
 
 std::string temp_dir() {
@@ -702,6 +726,75 @@ TEST(A3C, AWorkerFailureKeepsTheUpdatesAppliedBeforeIt) {
   const PolicyBundle saved = load_policy_checkpoint(dir + "/policy.pt");
   EXPECT_EQ(saved.counters.updates, 7);
   EXPECT_EQ(saved.counters.env_steps, 7 * cfg.rollout * cfg.envs_per_worker);
+  std::system(("rm -rf " + dir).c_str());
+}
+
+// The target head learns from its own loss alone: the env's rewards say nothing about it, and
+// the greedy policy never reads it.
+TEST(A3C, TheTargetHeadLearnsTheSlotTheGroundTruthNames) {
+  PolicyBundle b = fresh_bundle(11, 3);
+  const double before = target_head_accuracy(b);
+  A3CConfig cfg = small_config(200, "");
+  cfg.lr = 3e-3;
+  cfg.target_coef = 1.0;
+  A3CTrainer trainer(cfg, b, nullptr);
+  trainer.train(scripted_envs_with_truth());
+  PolicyBundle trained = trainer.bundle();
+  EXPECT_LT(before, 0.7);
+  EXPECT_GT(target_head_accuracy(trained), 0.95) << "before " << before;
+}
+
+TEST(A3C, TheTargetHeadNeedsAHeadAndGroundTruth) {
+  A3CConfig cfg = small_config(2, "");
+  cfg.target_coef = 0.5;
+  try {
+    A3CTrainer t(cfg, fresh_bundle(1), nullptr);
+    FAIL() << "a target loss for a policy without a target head was accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("target_coef = 0.5"), std::string::npos) << e.what();
+  }
+  A3CTrainer trainer(cfg, fresh_bundle(1, 3), nullptr);
+  try {
+    trainer.train(scripted_envs());  // results without ground truth
+    FAIL() << "a target head trained on envs without ground truth";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("holds 0 objects where the head names 3 slots"), std::string::npos)
+        << e.what();
+  }
+  cfg.target_coef = -1;
+  EXPECT_THROW(A3CTrainer(cfg, fresh_bundle(1, 3), nullptr), std::invalid_argument);
+}
+
+// A policy without a target head starts one that has it: every shared weight copied, the head
+// left as initialised; the other way round is another architecture.
+TEST(A3C, WarmStartAddsATargetHead) {
+  const std::string dir = temp_dir();
+  save_training_checkpoint(dir + "/plain.pt", fresh_bundle(8), nullptr, "", {});
+  const PolicyBundle plain = load_policy_checkpoint(dir + "/plain.pt");
+  PolicyBundle headed = fresh_bundle(9, 3);
+  const PolicyBundle untouched = fresh_bundle(9, 3);
+  warm_start_policy(headed, dir + "/plain.pt");
+  auto from = plain.net->named_parameters();
+  auto initial = untouched.net->named_parameters();
+  int shared = 0;
+  for (const auto& p : headed.net->named_parameters()) {
+    if (const at::Tensor* q = from.find(p.key())) {
+      EXPECT_TRUE(torch::equal(p.value(), *q)) << p.key();
+      ++shared;
+    } else {
+      EXPECT_EQ(p.key().rfind("target.", 0), 0u) << p.key();
+      EXPECT_TRUE(torch::equal(p.value(), *initial.find(p.key()))) << p.key();
+    }
+  }
+  EXPECT_EQ(shared, static_cast<int>(from.size()));
+  save_training_checkpoint(dir + "/headed.pt", headed, nullptr, "", {});
+  PolicyBundle back = fresh_bundle(9);
+  try {
+    warm_start_policy(back, dir + "/headed.pt");
+    FAIL() << "a policy with a target head warm-started one without";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("\"target_slots\":3"), std::string::npos) << e.what();
+  }
   std::system(("rm -rf " + dir).c_str());
 }
 

@@ -53,6 +53,47 @@ TEST(ActorCriticLoss, ClipStopsThePolicyGradientPastTheTrustRegion) {
   EXPECT_NEAR(r.logp.grad()[0][1].item<double>(), 0.9 / 2, 1e-5);
 }
 
+TEST(ActorCriticLoss, TargetHeadTermsMatchHandComputedValues) {
+  // Two steps of two envs over three slots, labels 0 and 1; the probabilities by hand.
+  RolloutTerms terms;
+  const at::Tensor step0 = torch::tensor({{1.0f, 0.0f, 0.0f}, {2.0f, 0.0f, 0.0f}}).requires_grad_(true);
+  const at::Tensor step1 = torch::tensor({{0.0f, std::log(3.0f), 0.0f}, {0.0f, 1.0f, 0.0f}}).requires_grad_(true);
+  for (const at::Tensor& logits : {step0, step1}) {
+    terms.add(torch::log_softmax(torch::zeros({2, 3}), 1), torch::zeros({2, 1}, torch::kInt64), torch::zeros({2}));
+    terms.add_target(logits, torch::tensor({0, 1}, torch::kInt64));
+  }
+  const RolloutTerms::Stacked t = terms.stack();
+  ASSERT_EQ(t.target_nll.sizes(), (std::vector<int64_t>{2, 2}));
+  const double e = std::exp(1.0), e2 = std::exp(2.0);
+  EXPECT_NEAR(t.target_nll[0][0].item<double>(), std::log(e + 2) - 1, 1e-6);  // right, at e / (e + 2)
+  EXPECT_NEAR(t.target_nll[0][1].item<double>(), std::log(e2 + 2), 1e-5);     // wrong: slot 0 leads
+  EXPECT_NEAR(t.target_nll[1][0].item<double>(), std::log(5.0), 1e-6);        // wrong: 1 of 1 + 3 + 1
+  EXPECT_NEAR(t.target_nll[1][1].item<double>(), std::log(e + 2) - 1, 1e-6);  // right
+  EXPECT_EQ(t.target_correct, 2);
+  const at::Tensor loss = target_head_loss(t.target_nll, 0.5);
+  EXPECT_NEAR(loss.item<double>(), 0.5 * (2 * (std::log(e + 2) - 1) + std::log(e2 + 2) + std::log(5.0)) / 2, 1e-5);
+  loss.backward();
+  // d/dlogit of -log softmax is p - onehot, times 0.5 / 2 envs.
+  EXPECT_NEAR(step0.grad()[0][0].item<double>(), 0.25 * (e / (e + 2) - 1), 1e-6);
+  EXPECT_NEAR(step0.grad()[1][0].item<double>(), 0.25 * (e2 / (e2 + 2)), 1e-6);
+}
+
+TEST(ActorCriticLoss, TargetLabelsOutsideTheHeadOrNoHeadAreRefused) {
+  RolloutTerms terms;
+  try {
+    terms.add_target(torch::zeros({2, 3}), torch::tensor({0, 3}, torch::kInt64));
+    FAIL() << "label 3 of a 3-slot head was accepted";
+  } catch (const c10::Error& e) {
+    EXPECT_NE(std::string(e.what()).find("labels outside [0, 3)"), std::string::npos) << e.what();
+  }
+  try {
+    terms.add_target(at::Tensor(), torch::tensor({0, 1}, torch::kInt64));
+    FAIL() << "a target loss without a head was accepted";
+  } catch (const c10::Error& e) {
+    EXPECT_NE(std::string(e.what()).find("no target head"), std::string::npos) << e.what();
+  }
+}
+
 TEST(ActorCriticLoss, MismatchedShapesNameThem) {
   Rollout r;
   try {

@@ -1,6 +1,7 @@
 #include <gtest/gtest.h>
 
 #include <map>
+#include <nlohmann/json.hpp>
 #include <torch/torch.h>
 
 #include "trainer/policy/policy_net.h"
@@ -33,6 +34,42 @@ TEST(PolicyNet, GatedAttentionOnTheLatentHasThePapersShapes) {
       found = true;
     }
   EXPECT_TRUE(found);
+}
+
+TEST(PolicyNet, TheTargetHeadNamesASlotPerRowOnlyWhenConfigured) {
+  for (const std::string encoder : {"draw", "conv"}) {
+    PolicyConfig c = config(encoder);
+    c.frame_height = c.frame_width = 64;
+    auto ins_of = [](PolicyNet& n) {
+      return n.embed_instructions(torch::tensor({{1, 2}, {3, 0}}, torch::kInt64), torch::tensor({2, 1}, torch::kInt64));
+    };
+    const at::Tensor features = encoder == "conv" ? torch::rand({2, 3, 64, 64}) : torch::randn({2, 500});
+    const at::Tensor steps = torch::zeros({2}, torch::kInt64);
+    auto plain = make_policy(c);
+    EXPECT_FALSE(plain->step(features, ins_of(*plain), steps, plain->initial_state(2)).target_logits.defined());
+    c.target_slots = 5;
+    auto headed = make_policy(c);
+    const PolicyStep out = headed->step(features, ins_of(*headed), steps, headed->initial_state(2));
+    EXPECT_EQ(out.target_logits.sizes(), (std::vector<int64_t>{2, 5})) << encoder;
+    // The head adds its own weight and bias and changes nothing else.
+    EXPECT_EQ(headed->parameters().size(), plain->parameters().size() + 2) << encoder;
+  }
+}
+
+TEST(PolicyNet, TargetSlotsRoundTripAndDefaultToNone) {
+  PolicyConfig c = config("draw");
+  c.target_slots = 5;
+  EXPECT_EQ(PolicyConfig::from_json(c.to_json()).target_slots, 5);
+  nlohmann::json older = nlohmann::json::parse(config("draw").to_json());
+  older.erase("target_slots");  // a checkpoint written before the head existed
+  EXPECT_EQ(PolicyConfig::from_json(older.dump()).target_slots, 0);
+  c.target_slots = 1;
+  try {
+    c.validate();
+    FAIL() << "a one-slot target head was accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("target_slots = 1"), std::string::npos) << e.what();
+  }
 }
 
 TEST(PolicyNet, ConvBaselineFlattensTo8704AtThePapersFrameSize) {

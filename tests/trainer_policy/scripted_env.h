@@ -6,6 +6,7 @@
 // step, 0 before, so the credit has to travel back through the returns. `set_final_reward(r)` makes that last reward r whatever
 // the actions were, so the true values depend on the step alone (a regression target, not a policy).
 // `set_paid_by_first_frame()` makes the true values depend on memory too: see there.
+// `set_ground_truth()` gives each result a layout's ground truth for the target head: see there.
 #pragma once
 
 #include <algorithm>
@@ -75,6 +76,9 @@ class ScriptedEnvBatch : public EnvBatch {
   // the first step only the recurrent state knows what the episode will pay. Overrides
   // set_final_reward.
   void set_paid_by_first_frame() { paid_by_first_frame_ = true; }
+  // Three objects ahead of the agent, slot k the k-th from the left, and the correct one the
+  // instruction's action index: the target head's label is that index.
+  void set_ground_truth() { ground_truth_ = true; }
 
  private:
   void new_episode(size_t e, StepResult& r) {
@@ -90,6 +94,12 @@ class ScriptedEnvBatch : public EnvBatch {
     }
     r.observation.instruction = instructions()[correct_[e]];
     r.observation.step = 0;
+    if (ground_truth_) {
+      GroundTruth& t = r.info.truth;
+      t.agent_angle_deg = 90;  // facing +y, so a smaller x is further left
+      for (int k = 0; k < 3; ++k) t.objects.push_back({k, "object", k - 1.0, 5.0});
+      t.correct_slot = t.correct_class = t.instruction_index = correct_[e];
+    }
   }
   size_t n_;
   int size_;
@@ -102,6 +112,7 @@ class ScriptedEnvBatch : public EnvBatch {
   std::chrono::microseconds delay_{0};
   std::optional<double> final_reward_;  // unset: the reward scores the actions
   bool paid_by_first_frame_ = false;
+  bool ground_truth_ = false;
   std::vector<char> white_start_;
 };
 

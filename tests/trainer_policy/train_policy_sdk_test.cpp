@@ -36,6 +36,18 @@ nlohmann::json read_json(const std::string& path) {
   return nlohmann::json::parse(s.str());
 }
 
+// An A3C-GA run on Easy small enough for a test: 2 envs per worker, one thread each.
+TrainPolicyOptions tiny_conv_run(const std::string& out_dir, int workers) {
+  TrainPolicyOptions o;
+  o.encoder = "conv";
+  o.difficulty = "easy";
+  o.out_dir = out_dir;
+  o.workers = workers;
+  o.envs_per_worker = 2;
+  o.threads_per_worker = 1;
+  return o;
+}
+
 // What a run gets for the settings left unset (the CLI's "auto"), and that a set one wins.
 TEST(TrainPolicyOptions, UnsetRateAndEnvsFollowTheEncoder) {
   TrainPolicyOptions o;
@@ -59,13 +71,7 @@ TEST(TrainPolicySdk, TrainsResumesAndEvaluatesThroughTheSdk) {
   testing::TempDir tmp;
   std::unique_ptr<Client> client = testing::connect_embedded_for_test();
 
-  TrainPolicyOptions o;
-  o.encoder = "conv";
-  o.difficulty = "easy";
-  o.out_dir = tmp.path + "/conv";
-  o.workers = 2;
-  o.envs_per_worker = 2;
-  o.threads_per_worker = 1;
+  TrainPolicyOptions o = tiny_conv_run(tmp.path + "/conv", 2);
   o.total_steps = 160;  // two rollouts of 20 steps on 2 envs per worker
   o.seed = 3;
   o.living_reward = -0.01;
@@ -245,6 +251,24 @@ TEST(TrainPolicySdk, TrainsResumesAndEvaluatesThroughTheSdk) {
   warm.total_steps = 80;
   ASSERT_TRUE(train_policy(*client, warm));
   EXPECT_EQ(read_json(warm.out_dir + "/config.json").at("policy").at("max_steps"), 50);
+}
+
+// --target-coef sizes the target head to the scenario's layouts (Easy: five objects) and trains it
+// on the env's ground truth; a resume without it keeps the head, so the architecture still matches.
+TEST(TrainPolicySdk, TheTargetHeadIsSizedToTheLayoutAndKeptOnResume) {
+  testing::TempDir tmp;
+  std::unique_ptr<Client> client = testing::connect_embedded_for_test();
+  TrainPolicyOptions o = tiny_conv_run(tmp.path + "/conv-target", 1);
+  o.total_steps = 40;
+  o.target_coef = 0.5;
+  ASSERT_TRUE(train_policy(*client, o));
+  EXPECT_EQ(read_json(o.out_dir + "/config.json").at("policy").at("target_slots"), 5);
+  EXPECT_DOUBLE_EQ(read_json(o.out_dir + "/config.json").at("a3c").at("target_coef").get<double>(), 0.5);
+  o.target_coef = 0;
+  o.total_steps = 80;
+  ASSERT_TRUE(train_policy(*client, o));
+  EXPECT_EQ(load_policy_checkpoint(o.out_dir + "/policy.pt").net->config().target_slots, 5);
+  EXPECT_EQ(load_policy_checkpoint(o.out_dir + "/policy.pt").counters.env_steps, 80);
 }
 
 // eval reads a latent policy's frames through the encoder checkpoint it names; one of another

@@ -47,6 +47,7 @@ struct EpisodeRecord {
 // What a replay needs to run a rollout's forward pass again under newer weights.
 struct StepInputs {
   at::Tensor features, ids, steps, actions, mask;  // mask [E, 1]: 0 where the step ended an episode
+  at::Tensor target_labels;  // [E], with a target head's loss only
 };
 
 // The recurrent state carried past a step: zeroed where the episode ended.
@@ -75,6 +76,8 @@ struct A3CTrainer::Impl {
   // sampling policy still explores (ln num_actions is uniform, 0 deterministic).
   double entropy_sum = 0;
   int64_t entropy_updates = 0;
+  // The target head's hits over its steps since the last progress line (target_coef > 0 only).
+  int64_t target_correct = 0, target_steps = 0;
   std::chrono::steady_clock::time_point started;
   double wall_before = 0;
   std::exception_ptr failure;
@@ -135,6 +138,14 @@ struct A3CTrainer::Impl {
   // One replay of a stored rollout under the shared model's current weights, applied to it: the
   // rollout's actions, advantages and returns, the policy term clipped against old_logp (the
   // log-probabilities the actions were sampled with).
+  // The rollout's loss: the actor-critic terms, and the target head's when it learns.
+  at::Tensor rollout_loss(const RolloutTerms::Stacked& t, const at::Tensor& old_logp, const at::Tensor& advantages,
+                          const at::Tensor& returns) const {
+    at::Tensor loss = actor_critic_loss(t.logp_taken, old_logp, t.entropy, t.values, advantages, returns, loss_weights());
+    if (cfg.target_coef > 0) loss = loss + target_head_loss(t.target_nll, cfg.target_coef);
+    return loss;
+  }
+
   void replay(PolicyNet& local, const std::vector<at::Tensor>& local_params, std::vector<at::Tensor>& shared_params,
               const InstructionTable& table, const std::vector<StepInputs>& inputs, const RecurrentState& start,
               const at::Tensor& old_logp, const at::Tensor& advantages, const at::Tensor& returns) {
@@ -147,12 +158,10 @@ struct A3CTrainer::Impl {
     for (const StepInputs& in : inputs) {
       PolicyStep out = local.step(in.features, ins.index_select(0, in.ids), in.steps, s);
       terms.add(torch::log_softmax(out.logits, 1), in.actions, out.value);
+      if (cfg.target_coef > 0) terms.add_target(out.target_logits, in.target_labels);
       s = carried_state(out.next, in.mask);
     }
-    const RolloutTerms::Stacked t = terms.stack();
-    backward_clipped(local, local_params,
-                     actor_critic_loss(t.logp_taken, old_logp, t.entropy, t.values, advantages, returns,
-                                       loss_weights()));
+    backward_clipped(local, local_params, rollout_loss(terms.stack(), old_logp, advantages, returns));
     std::lock_guard<std::mutex> lock(mu);
     apply_gradients_locked(local_params, shared_params);
   }
@@ -240,6 +249,9 @@ A3CTrainer::A3CTrainer(const A3CConfig& config, PolicyBundle bundle, std::shared
   impl_->bundle = std::move(bundle);
   impl_->encoder = std::move(encoder);
   if (!impl_->bundle.net) throw std::invalid_argument("A3CTrainer: no policy network");
+  if (config.target_coef > 0 && impl_->bundle.net->config().target_slots == 0)
+    throw std::invalid_argument("A3CTrainer: target_coef = " + std::to_string(config.target_coef) +
+                                " needs a policy with a target head (PolicyConfig::target_slots > 0)");
   if (impl_->bundle.net->config().uses_latent() && !impl_->encoder)
     throw std::invalid_argument("A3CTrainer: the " + impl_->bundle.net->config().encoder +
                                 " policy needs a representation checkpoint (--encoder-ckpt)");
@@ -341,6 +353,11 @@ void A3CTrainer::Impl::run_worker(int w, EnvBatch& envs) {
       at::Tensor logp = torch::log_softmax(out.logits, 1);
       at::Tensor a = torch::multinomial(logp.detach().exp(), 1, false, gen);
       terms.add(logp, a, out.value);
+      at::Tensor labels;
+      if (cfg.target_coef > 0) {
+        labels = target_slot_labels(*obs, pc.target_slots);  // *obs: the results this step's input came from
+        terms.add_target(out.target_logits, labels);
+      }
       auto acc = a.accessor<int64_t, 2>();
       for (int64_t e = 0; e < E; ++e) actions[e] = static_cast<int>(acc[e][0]);
       obs = &envs.step(actions);
@@ -356,7 +373,7 @@ void A3CTrainer::Impl::run_worker(int w, EnvBatch& envs) {
           episode_return[e] = 0.0;
         }
       }
-      if (replays) inputs.push_back({feats, ids, steps, a, mask});
+      if (replays) inputs.push_back({feats, ids, steps, a, mask, labels});
       state = carried_state(out.next, mask);
       std::tie(ids, steps) = id_of(*obs);
       feats = policy_features(*obs, encoder.get());
@@ -380,9 +397,7 @@ void A3CTrainer::Impl::run_worker(int w, EnvBatch& envs) {
                   advantages.data() + e);
     at::Tensor R = torch::from_blob(returns.data(), {T, E}).clone();
     at::Tensor A = torch::from_blob(advantages.data(), {T, E}).clone();
-    backward_clipped(*local, local_params,
-                     actor_critic_loss(rollout.logp_taken, at::Tensor(), rollout.entropy, rollout.values, A, R,
-                                       loss_weights()));
+    backward_clipped(*local, local_params, rollout_loss(rollout, at::Tensor(), A, R));
     state = {state.h.detach(), state.c.detach()};  // truncated backpropagation through time
     const double mean_entropy = rollout.entropy.detach().mean().item<double>();
     {
@@ -390,6 +405,7 @@ void A3CTrainer::Impl::run_worker(int w, EnvBatch& envs) {
       if (rounds && !rounds->wait_turn(lock, w, round)) break;
       entropy_sum += mean_entropy;
       ++entropy_updates;
+      if (cfg.target_coef > 0) target_correct += rollout.target_correct, target_steps += T * E;
       apply_gradients_locked(local_params, shared_params);
       // Counted with the update, so the next one (in rounds: the next worker's) sees its steps.
       ++worker_updates[w];
@@ -463,6 +479,11 @@ TrainCounters A3CTrainer::train(const EnvBatchFactory& make_envs) {
     const double entropy = m.entropy_updates ? m.entropy_sum / m.entropy_updates : 0.0;
     m.entropy_sum = 0;
     m.entropy_updates = 0;
+    // The target head's accuracy over the same updates, for the progress line (not the CSV's schema).
+    char target[48] = "";
+    if (m.target_steps > 0)
+      std::snprintf(target, sizeof target, " | target %.3f", static_cast<double>(m.target_correct) / m.target_steps);
+    m.target_correct = m.target_steps = 0;
     const double now = m.wall();
     const int64_t steps = m.env_steps.load();
     const bool moved = steps != last_steps;
@@ -487,9 +508,9 @@ TrainCounters A3CTrainer::train(const EnvBatchFactory& make_envs) {
     } else {
       const double eta = rate > 0 ? (cfg.total_steps - steps) / rate : 0;
       std::printf("%lld/%lld env steps | %.0f steps/s | %lld episodes | last %zu: reward %.3f, success %.2f | "
-                  "entropy %.3f | ETA %.0fs\n",
+                  "entropy %.3f%s | ETA %.0fs\n",
                   static_cast<long long>(steps), static_cast<long long>(cfg.total_steps), rate,
-                  static_cast<long long>(m.bundle.counters.episodes), m.recent.size(), reward, acc, entropy,
+                  static_cast<long long>(m.bundle.counters.episodes), m.recent.size(), reward, acc, entropy, target,
                   std::max(0.0, eta));
     }
     std::fflush(stdout);

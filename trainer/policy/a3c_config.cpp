@@ -21,6 +21,7 @@ void A3CConfig::validate() const {
   if (!(grad_clip > 0)) bad("grad_clip", grad_clip, "must be > 0");
   if (rollout_epochs < 1 || rollout_epochs > 32) bad("rollout_epochs", rollout_epochs, "must be in [1, 32]");
   if (!(ratio_clip > 0 && ratio_clip < 1)) bad("ratio_clip", ratio_clip, "must be in (0, 1)");
+  if (!(target_coef >= 0 && target_coef <= 100)) bad("target_coef", target_coef, "must be in [0, 100]");
   if (!(lr > 0 && lr < 1)) bad("lr", lr, "must be in (0, 1)");
   if (update_order != "arrival" && update_order != "rounds")
     throw std::invalid_argument("A3C config: update_order = " + update_order + ": expected arrival or rounds");
@@ -46,6 +47,7 @@ std::string A3CConfig::to_json() const {
                         {"grad_clip", grad_clip},
                         {"rollout_epochs", rollout_epochs},
                         {"ratio_clip", ratio_clip},
+                        {"target_coef", target_coef},
                         {"update_order", update_order},
                         {"optimizer", optimizer},
                         {"lr", lr},

@@ -24,6 +24,11 @@ struct A3CConfig {
   // is a step's cost: K = 4 ran 266 env steps/s where A3C ran 297, README).
   int rollout_epochs = 1;
   double ratio_clip = 0.2;  // PPO's epsilon for the replays
+  // Weight of the target head's supervised loss (PolicyConfig::target_slots): at every step the
+  // network names where the instruction's object stands among the layout's objects, labelled from
+  // the env's ground truth. A denser signal for the grounding than the episode's one reward, in
+  // training only (the greedy policy never reads the head). 0: plain A3C, no head needed.
+  double target_coef = 0.0;
   // arrival: each worker applies its update when its rollout is done (A3C's asynchrony; the
   // result depends on thread timing). rounds: the workers update in a fixed order, round by
   // round, so a run repeats exactly for its seed on the same machine (UpdateRounds).

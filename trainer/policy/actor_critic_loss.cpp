@@ -37,9 +37,28 @@ void RolloutTerms::add(const at::Tensor& logp, const at::Tensor& actions, const 
   values_.push_back(value);
 }
 
+at::Tensor target_head_loss(const at::Tensor& target_nll, double coef) {
+  TORCH_CHECK(target_nll.dim() == 2, "target_head_loss: expected [T, E], got ", target_nll.sizes());
+  return coef * target_nll.sum() / static_cast<double>(target_nll.size(1));
+}
+
+void RolloutTerms::add_target(const at::Tensor& logits, const at::Tensor& labels) {
+  TORCH_CHECK(logits.defined(), "RolloutTerms::add_target: the policy has no target head (target_slots = 0)");
+  TORCH_CHECK(logits.dim() == 2 && labels.dim() == 1 && labels.size(0) == logits.size(0),
+              "RolloutTerms::add_target: expected logits [E, S], labels [E], got logits ", logits.sizes(), ", labels ",
+              labels.sizes());
+  TORCH_CHECK(labels.numel() == 0 || (labels.min().item<int64_t>() >= 0 && labels.max().item<int64_t>() < logits.size(1)),
+              "RolloutTerms::add_target: labels outside [0, ", logits.size(1), ")");
+  target_nll_.push_back(-torch::log_softmax(logits, 1).gather(1, labels.unsqueeze(1)).squeeze(1));
+  target_correct_ += logits.detach().argmax(1).eq(labels).sum().item<int64_t>();
+}
+
 RolloutTerms::Stacked RolloutTerms::stack() const {
   TORCH_CHECK(!values_.empty(), "RolloutTerms::stack: no steps recorded");
-  return {torch::stack(logp_taken_), torch::stack(entropy_), torch::stack(values_)};
+  TORCH_CHECK(target_nll_.empty() || target_nll_.size() == values_.size(), "RolloutTerms::stack: ",
+              target_nll_.size(), " target terms for ", values_.size(), " steps");
+  return {torch::stack(logp_taken_), torch::stack(entropy_), torch::stack(values_),
+          target_nll_.empty() ? at::Tensor() : torch::stack(target_nll_), target_correct_};
 }
 
 }  // namespace langground::trainer

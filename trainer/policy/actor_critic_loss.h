@@ -23,6 +23,10 @@ at::Tensor actor_critic_loss(const at::Tensor& logp_taken, const at::Tensor& old
                              const at::Tensor& values, const at::Tensor& advantages, const at::Tensor& returns,
                              const ActorCriticWeights& weights);
 
+// The target head's supervised loss: coef * its negative log-likelihood of the labels, summed over
+// the rollout [T, E] and divided by E as the actor-critic terms are.
+at::Tensor target_head_loss(const at::Tensor& target_nll, double coef);
+
 // The per-step terms of one rollout's loss, gathered as its forward pass runs. A3C's pass (which
 // samples the actions) and each replay (which takes them from the rollout) both record here, so
 // the two passes compute their terms the same way.
@@ -31,14 +35,20 @@ class RolloutTerms {
   // logp: the step's log-probabilities [E, A]; actions: the actions taken [E, 1] (int64);
   // value: the critic's values [E].
   void add(const at::Tensor& logp, const at::Tensor& actions, const at::Tensor& value);
+  // The target head's logits [E, S] against the step's labels [E] (int64); every step or none.
+  void add_target(const at::Tensor& logits, const at::Tensor& labels);
 
   struct Stacked {
     at::Tensor logp_taken, entropy, values;  // [T, E], with the graph to the policy's weights
+    at::Tensor target_nll;                   // [T, E] likewise; undefined without add_target
+    int64_t target_correct = 0;              // steps whose most likely slot was the label
   };
   Stacked stack() const;
 
  private:
   std::vector<at::Tensor> logp_taken_, entropy_, values_;  // one [E] tensor per step
+  std::vector<at::Tensor> target_nll_;
+  int64_t target_correct_ = 0;
 };
 
 }  // namespace langground::trainer

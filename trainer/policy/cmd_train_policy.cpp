@@ -41,6 +41,10 @@ int cmd_train_policy(int argc, char** argv) {
             "scenario JSON whose train instructions give the vocabulary (default: the benchmark's, or "
             "DIR/NAME.json for --scenario NAME from --scenario-dir DIR)",
             "")
+      .flag("target-coef", "C",
+            "weight of a supervised head that names, at every step, where the instruction's object stands "
+            "among the layout's objects (ground truth, training only); 0: plain A3C",
+            "0")
       .flag("init-policy", "CKPT", "start from this policy.pt's weights (fresh optimizer and step counters)", "")
       .flag("log-every", "SECONDS", "progress line and CSV row interval", "5");
   add_connection_flags(args);
@@ -59,6 +63,7 @@ int cmd_train_policy(int argc, char** argv) {
   o.tau = args.number("tau");
   o.rollout_epochs = args.int32("rollout-epochs");
   o.ratio_clip = args.number("ratio-clip");
+  o.target_coef = args.number("target-coef");
   o.update_order = args.str("update-order");
   o.optimizer = args.str("optimizer");
   if (args.str("lr") != "auto") o.lr = args.number("lr");

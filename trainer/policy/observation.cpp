@@ -4,6 +4,7 @@
 #include <torch/torch.h>
 
 #include "trainer/encoder.h"
+#include "trainer/policy/scripted_agent.h"
 
 namespace langground::trainer {
 
@@ -69,6 +70,20 @@ at::Tensor policy_features(const std::vector<StepResult>& batch, const Encoder* 
   // HWC is NCHW stored channels-last; `to` keeps those strides, so no transpose is made here (the
   // bf16 conv layers take channels-last as it is).
   return scaled_frames(frames_hwc(batch).permute({0, 3, 1, 2}));
+}
+
+at::Tensor target_slot_labels(const std::vector<StepResult>& batch, int64_t slots) {
+  auto labels = torch::empty({static_cast<int64_t>(batch.size())}, torch::kInt64);
+  auto acc = labels.accessor<int64_t, 1>();
+  for (size_t e = 0; e < batch.size(); ++e) {
+    const GroundTruth& t = batch[e].info.truth;
+    if (static_cast<int64_t>(t.objects.size()) != slots)
+      throw std::runtime_error("target head: env " + std::to_string(e) + "'s ground truth holds " +
+                               std::to_string(t.objects.size()) + " objects where the head names " +
+                               std::to_string(slots) + " slots (a scenario of another layout size?)");
+    acc[e] = correct_slot_left_to_right(t);
+  }
+  return labels;
 }
 
 }  // namespace langground::trainer

@@ -45,4 +45,9 @@ at::Tensor scaled_frames(const at::Tensor& frames);
 // for conv.
 at::Tensor policy_features(const std::vector<StepResult>& batch, const Encoder* encoder);
 
+// int64 [B]: where each result's correct object stands left to right among its layout's objects
+// as the agent faces them (correct_slot_left_to_right), the target head's labels. Throws
+// std::runtime_error naming the env when its ground truth does not hold `slots` objects.
+at::Tensor target_slot_labels(const std::vector<StepResult>& batch, int64_t slots);
+
 }  // namespace langground::trainer

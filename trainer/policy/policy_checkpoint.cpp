@@ -142,12 +142,16 @@ PolicyBundle load_policy_checkpoint(const std::string& path) { return load_train
 int64_t warm_start_policy(PolicyBundle& bundle, const std::string& path) {
   const PolicyBundle from = load_policy_checkpoint(path);
   const std::string ours = bundle.net->config().to_json(), theirs = from.net->config().to_json();
-  if (ours != theirs)
+  PolicyConfig theirs_with_our_head = from.net->config();
+  theirs_with_our_head.target_slots = bundle.net->config().target_slots;
+  const bool adds_head = from.net->config().target_slots == 0 && theirs_with_our_head.to_json() == ours;
+  if (ours != theirs && !adds_head)
     throw std::invalid_argument("warm start from '" + path + "': it holds the policy " + theirs + ", this run builds " + ours);
   if (from.vocab.words() != bundle.vocab.words())
     throw std::invalid_argument("warm start from '" + path + "': its vocabulary (" + std::to_string(from.vocab.size()) +
                                 " tokens) is not this run's (" + std::to_string(bundle.vocab.size()) + " tokens)");
-  copy_parameters(*bundle.net, *from.net);
+  if (adds_head) copy_shared_parameters(*bundle.net, *from.net);
+  else copy_parameters(*bundle.net, *from.net);
   return from.counters.env_steps;
 }
 

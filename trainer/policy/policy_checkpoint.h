@@ -40,8 +40,9 @@ PolicyBundle load_policy_checkpoint(const std::string& path);
 
 // Warm start: copies the weights of the policy in `path` into `bundle` (counters and optimizer
 // stay fresh), e.g. to carry a trained policy over to a further-trained encoder of the same
-// shape. Returns the env steps that policy had trained for. Throws std::invalid_argument naming
-// both sides when its architecture or vocabulary differs from `bundle`'s.
+// shape. Returns the env steps that policy had trained for. A policy without a target head may
+// start one that has it (the head keeps its initial weights). Throws std::invalid_argument naming
+// both sides when its architecture or vocabulary differs from `bundle`'s otherwise.
 int64_t warm_start_policy(PolicyBundle& bundle, const std::string& path);
 
 // The trainer's side. `optimizer` may be null (nothing to resume it from); `worker_updates` are

@@ -16,7 +16,7 @@ std::string PolicyConfig::to_json() const {
                       {"frame_height", frame_height}, {"frame_width", frame_width},
                       {"hidden", hidden}, {"word_dim", word_dim}, {"gru_dim", gru_dim},
                       {"max_steps", max_steps}, {"num_actions", num_actions},
-                      {"conv_precision", conv_precision}};
+                      {"conv_precision", conv_precision}, {"target_slots", target_slots}};
   return j.dump();
 }
 
@@ -35,6 +35,7 @@ PolicyConfig PolicyConfig::from_json(const std::string& text) {
     c.max_steps = j.at("max_steps").get<int64_t>();
     c.num_actions = j.at("num_actions").get<int64_t>();
     c.conv_precision = j.value("conv_precision", std::string("fp32"));  // absent in older checkpoints
+    c.target_slots = j.value("target_slots", int64_t{0});               // likewise
   } catch (const nlohmann::json::exception& e) {
     throw std::invalid_argument(std::string("policy config: ") + e.what());
   }
@@ -55,6 +56,8 @@ void PolicyConfig::validate() const {
   if (max_steps < 1) bad("max_steps", std::to_string(max_steps), "must be >= 1");
   if (num_actions < 2) bad("num_actions", std::to_string(num_actions), "must be >= 2");
   if (conv_precision != "fp32" && conv_precision != "bf16") bad("conv_precision", conv_precision, "expected fp32 or bf16");
+  if (target_slots < 0 || target_slots == 1 || target_slots > 64)
+    bad("target_slots", std::to_string(target_slots), "must be 0 (no target head) or in [2, 64]");
   if (encoder != "conv" && conv_precision != "fp32")
     bad("conv_precision", conv_precision, "only the conv encoder has conv layers (encoder = " + encoder + ")");
 }
@@ -90,8 +93,20 @@ struct InstructionEncoderImpl : nn::Module {
 };
 TORCH_MODULE(InstructionEncoder);
 
+// The actor, the critic and the optional target head, all on the same `inputs` features.
 struct Heads {
-  nn::Linear actor{nullptr}, critic{nullptr};
+  Heads(nn::Module& owner, const PolicyConfig& c, int64_t inputs) {
+    actor = owner.register_module("actor", nn::Linear(inputs, c.num_actions));
+    critic = owner.register_module("critic", nn::Linear(inputs, 1));
+    normalized_columns(actor, 0.01);
+    normalized_columns(critic, 1.0);
+    if (c.target_slots > 0) target = owner.register_module("target", nn::Linear(inputs, c.target_slots));
+  }
+  PolicyStep forward(const at::Tensor& features, const at::Tensor& h, const at::Tensor& c) {
+    return {actor->forward(features), critic->forward(features).squeeze(1), {h, c},
+            target ? target->forward(features) : at::Tensor()};
+  }
+  nn::Linear actor{nullptr}, critic{nullptr}, target{nullptr};
 };
 
 class LatentGatedPolicy : public PolicyNet {
@@ -101,12 +116,8 @@ class LatentGatedPolicy : public PolicyNet {
         instr_(register_module("instruction", InstructionEncoder(c))),
         gate_(register_module("gate", nn::Linear(c.gru_dim, c.latent_dim))),
         fuse_(register_module("fuse", nn::Linear(c.latent_dim, c.hidden))),
-        lstm_(register_module("lstm", nn::LSTMCell(c.hidden, c.hidden))) {
-    heads_.actor = register_module("actor", nn::Linear(c.hidden, c.num_actions));
-    heads_.critic = register_module("critic", nn::Linear(c.hidden, 1));
-    normalized_columns(heads_.actor, 0.01);
-    normalized_columns(heads_.critic, 1.0);
-  }
+        lstm_(register_module("lstm", nn::LSTMCell(c.hidden, c.hidden))),
+        heads_(*this, c, c.hidden) {}
   at::Tensor embed_instructions(const at::Tensor& tokens, const at::Tensor& lengths) override {
     return instr_->forward(tokens, lengths);
   }
@@ -116,7 +127,7 @@ class LatentGatedPolicy : public PolicyNet {
     auto x = torch::relu(fuse_->forward(gated));
     auto hc = lstm_->forward(x, std::make_tuple(s.h, s.c));
     auto h = std::get<0>(hc);
-    return {heads_.actor->forward(h), heads_.critic->forward(h).squeeze(1), {h, std::get<1>(hc)}};
+    return heads_.forward(h, h, std::get<1>(hc));
   }
 
  private:
@@ -146,10 +157,7 @@ class ConvGatedPolicy : public PolicyNet {
     // once per rollout (StepLinear) rather than summed step by step; same init as nn::Linear.
     fuse_ = register_module("fuse", std::make_shared<StepLinear>(flat, c.hidden, 1.0 / std::sqrt(double(flat))));
     lstm_ = register_module("lstm", nn::LSTMCell(c.hidden, c.hidden));
-    heads_.actor = register_module("actor", nn::Linear(c.hidden + 32, c.num_actions));
-    heads_.critic = register_module("critic", nn::Linear(c.hidden + 32, 1));
-    normalized_columns(heads_.actor, 0.01);
-    normalized_columns(heads_.critic, 1.0);
+    heads_ = std::make_unique<Heads>(*this, c, c.hidden + 32);
   }
   at::Tensor embed_instructions(const at::Tensor& tokens, const at::Tensor& lengths) override {
     return instr_->forward(tokens, lengths);
@@ -168,8 +176,7 @@ class ConvGatedPolicy : public PolicyNet {
       throw std::out_of_range("conv policy: step " + std::to_string(last) + " is past its time embedding (episodes of " +
                               std::to_string(config_.max_steps) + " steps); was the scenario's episode.max_steps raised?");
     auto t = time_->forward(time_index.clamp_min(0));
-    auto ht = torch::cat({h, t}, 1);
-    return {heads_.actor->forward(ht), heads_.critic->forward(ht).squeeze(1), {h, std::get<1>(hc)}};
+    return heads_->forward(torch::cat({h, t}, 1), h, std::get<1>(hc));
   }
   void begin_rollout(int64_t steps, int64_t batch) override {
     fuse_->begin(steps, batch, fuse_->weight.options());
@@ -216,7 +223,7 @@ class ConvGatedPolicy : public PolicyNet {
   nn::Embedding time_;
   std::shared_ptr<StepLinear> fuse_;
   nn::LSTMCell lstm_{nullptr};
-  Heads heads_;
+  std::unique_ptr<Heads> heads_;  // made in the body, after fuse_ and lstm_: parameters keep their order
   int64_t rollout_steps_ = 0, rollout_step_ = -1;  // rollout_step_ >= 0 between begin_rollout and finish_backward
 };
 
@@ -234,6 +241,19 @@ void copy_parameters(PolicyNet& to, const PolicyNet& from) {
   auto src = from.parameters();
   if (dst.size() != src.size()) throw std::logic_error("copy_parameters: architectures differ");
   for (size_t i = 0; i < dst.size(); ++i) dst[i].copy_(src[i]);
+}
+
+void copy_shared_parameters(PolicyNet& to, const PolicyNet& from) {
+  torch::NoGradGuard g;
+  auto dst = to.named_parameters();
+  for (const auto& p : from.named_parameters()) {
+    at::Tensor* d = dst.find(p.key());
+    if (!d) throw std::logic_error("copy_shared_parameters: the destination has no parameter '" + p.key() + "'");
+    if (d->sizes() != p.value().sizes())
+      throw std::logic_error("copy_shared_parameters: '" + p.key() + "' is " + c10::str(p.value().sizes()) +
+                             " in the source and " + c10::str(d->sizes()) + " in the destination");
+    d->copy_(p.value());
+  }
 }
 
 }  // namespace langground::trainer

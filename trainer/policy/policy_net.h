@@ -27,6 +27,10 @@ struct PolicyConfig {
   // conv only: "fp32", or "bf16" (conv layers in bfloat16 through oneDNN, weights kept in float32;
   // ~1.7x the fp32 rate on CPUs with AVX512-BF16, the rest of the network stays float32).
   std::string conv_precision = "fp32";
+  // Object slots of the auxiliary target head (0: none). With it the network also names, from its
+  // recurrent state, where the instruction's object stands left to right among the layout's
+  // objects: a supervised signal (A3CConfig::target_coef) that eval and the policy do not use.
+  int64_t target_slots = 0;
 
   bool uses_latent() const { return encoder != "conv"; }
   std::string to_json() const;
@@ -42,6 +46,7 @@ struct PolicyStep {
   at::Tensor logits;  // [batch, num_actions]
   at::Tensor value;   // [batch]
   RecurrentState next;
+  at::Tensor target_logits;  // [batch, target_slots]; undefined when the config has no target head
 };
 
 class PolicyNet : public torch::nn::Module {
@@ -70,5 +75,10 @@ std::shared_ptr<PolicyNet> make_policy(const PolicyConfig& config);
 // Copies every parameter of `from` into `to` (same architecture). Buffers are not copied: neither
 // policy has any (a batch norm's running statistics would need copying too).
 void copy_parameters(PolicyNet& to, const PolicyNet& from);
+
+// Copies the parameters `from` has into `to`, by name, for a `to` that adds a target head to
+// `from`'s architecture (the head keeps its initial weights). Throws std::logic_error on a
+// parameter of `from` that `to` lacks or holds in another shape.
+void copy_shared_parameters(PolicyNet& to, const PolicyNet& from);
 
 }  // namespace langground::trainer

@@ -26,6 +26,7 @@ struct TrainPolicyOptions {
   std::optional<int> envs_per_worker;  // unset: default_envs_per_worker(encoder)
   int rollout_epochs = 1;   // A3CConfig::rollout_epochs: 1 is A3C, K > 1 adds PPO-clipped replays
   double ratio_clip = 0.2;  // A3CConfig::ratio_clip
+  double target_coef = 0;   // A3CConfig::target_coef; > 0 gives the policy a target head
   int64_t total_steps = 200000;
   double tau = 1.0, entropy = 0.01;
   std::optional<double> lr;  // unset: default_learning_rate(encoder, optimizer)

@@ -36,6 +36,10 @@ int scenario_max_steps(Client& client, const EnvOptions& base) {
   return longest > 0 ? longest : client.make_env(base).spec().max_steps;
 }
 
+int scenario_object_slots(Client& client, const EnvOptions& base) {
+  return static_cast<int>(client.make_env(base).reset().info.truth.objects.size());
+}
+
 SdkEnvBatch::SdkEnvBatch(Client& client, int count, const EnvOptions& base)
     : envs_(VectorEnv::make(client, count, base, /*autoreset=*/true)) {}
 

@@ -20,6 +20,10 @@ EnvOptions env_options(const std::string& scenario, const std::string& difficult
 // lands there either). Throws the SDK's error when no server can take an env.
 int scenario_max_steps(Client& client, const EnvOptions& base);
 
+// The objects in one layout of `base`'s scenario (the target head's slots), from one env's first
+// episode: a scenario places the same number in every layout of a difficulty.
+int scenario_object_slots(Client& client, const EnvOptions& base);
+
 class SdkEnvBatch : public EnvBatch {
  public:
   // `count` envs like `base` (env i seeded base.seed + i), auto-reset on.

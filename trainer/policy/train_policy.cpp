@@ -100,6 +100,7 @@ A3CConfig a3c_config(const TrainPolicyOptions& o) {
   cfg.tau = o.tau;
   cfg.rollout_epochs = o.rollout_epochs;
   cfg.ratio_clip = o.ratio_clip;
+  cfg.target_coef = o.target_coef;
   cfg.update_order = o.update_order;
   cfg.lr = o.lr.value_or(default_learning_rate(o.encoder, o.optimizer));
   cfg.lr_schedule = o.lr_schedule;
@@ -154,6 +155,16 @@ bool train_policy(Client& client, const TrainPolicyOptions& o) {
         break;
       }
   }
+  // The target head: sized to the scenario's layouts when this run trains it; else kept from the
+  // checkpoint the run resumes (or starts from) when that has one, so its architecture matches.
+  for (const std::string& from : {o.out_dir + "/policy.pt", o.init_policy})
+    if (!from.empty() && std::filesystem::exists(from)) {
+      pc.target_slots = load_policy_checkpoint(from).net->config().target_slots;
+      break;
+    }
+  if (o.target_coef > 0)
+    pc.target_slots = scenario_object_slots(
+        client, env_options(o.scenario, o.difficulty, "train", width, height, o.seed, o.living_reward));
   torch::manual_seed(o.seed);  // LibTorch's initialisers draw from its default generator: --seed sets them
   bundle.net = make_policy(pc);
   int64_t init_steps = 0;
