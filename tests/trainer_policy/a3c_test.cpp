@@ -730,18 +730,21 @@ TEST(A3C, AWorkerFailureKeepsTheUpdatesAppliedBeforeIt) {
 }
 
 // The target head learns from its own loss alone: the env's rewards say nothing about it, and
-// the greedy policy never reads it.
+// the greedy policy never reads it. With replays, each pass learns it again from the labels kept.
 TEST(A3C, TheTargetHeadLearnsTheSlotTheGroundTruthNames) {
-  PolicyBundle b = fresh_bundle(11, 3);
-  const double before = target_head_accuracy(b);
-  A3CConfig cfg = small_config(200, "");
-  cfg.lr = 3e-3;
-  cfg.target_coef = 1.0;
-  A3CTrainer trainer(cfg, b, nullptr);
-  trainer.train(scripted_envs_with_truth());
-  PolicyBundle trained = trainer.bundle();
-  EXPECT_LT(before, 0.7);
-  EXPECT_GT(target_head_accuracy(trained), 0.95) << "before " << before;
+  for (int epochs : {1, 2}) {
+    PolicyBundle b = fresh_bundle(11, 3);
+    const double before = target_head_accuracy(b);
+    A3CConfig cfg = small_config(epochs == 1 ? 200 : 100, "");
+    cfg.lr = 3e-3;
+    cfg.target_coef = 1.0;
+    cfg.rollout_epochs = epochs;
+    A3CTrainer trainer(cfg, b, nullptr);
+    trainer.train(scripted_envs_with_truth());
+    PolicyBundle trained = trainer.bundle();
+    EXPECT_LT(before, 0.7);
+    EXPECT_GT(target_head_accuracy(trained), 0.95) << "rollout_epochs " << epochs << ", before " << before;
+  }
 }
 
 TEST(A3C, TheTargetHeadNeedsAHeadAndGroundTruth) {

@@ -135,9 +135,6 @@ struct A3CTrainer::Impl {
                                "); the update is dropped and the weights before it are kept");
   }
 
-  // One replay of a stored rollout under the shared model's current weights, applied to it: the
-  // rollout's actions, advantages and returns, the policy term clipped against old_logp (the
-  // log-probabilities the actions were sampled with).
   // The rollout's loss: the actor-critic terms, and the target head's when it learns.
   at::Tensor rollout_loss(const RolloutTerms::Stacked& t, const at::Tensor& old_logp, const at::Tensor& advantages,
                           const at::Tensor& returns) const {
@@ -146,6 +143,9 @@ struct A3CTrainer::Impl {
     return loss;
   }
 
+  // One replay of a stored rollout under the shared model's current weights, applied to it: the
+  // rollout's actions, advantages and returns, the policy term clipped against old_logp (the
+  // log-probabilities the actions were sampled with).
   void replay(PolicyNet& local, const std::vector<at::Tensor>& local_params, std::vector<at::Tensor>& shared_params,
               const InstructionTable& table, const std::vector<StepInputs>& inputs, const RecurrentState& start,
               const at::Tensor& old_logp, const at::Tensor& advantages, const at::Tensor& returns) {
