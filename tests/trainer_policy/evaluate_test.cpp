@@ -4,8 +4,14 @@
 #include <random>
 #include <string>
 
+#include <torch/torch.h>
+
 #include "scripted_env.h"
 #include "trainer/policy/evaluate.h"
+#include "trainer/policy/observation.h"
+#include "trainer/policy/policy_net.h"
+#include "trainer/policy/scripted_agent.h"
+#include "trainer/policy/vocabulary.h"
 
 namespace langground::trainer {
 namespace {
@@ -145,6 +151,70 @@ TEST(Evaluate, CountsWhatTheWrongObjectEpisodesReached) {
   EvalResult rc = run_episodes(envs, 400, 9, always_c);
   EXPECT_EQ(rc.wrong_nearest, rc.per_instruction["go to B"].episodes);
   EXPECT_EQ(rc.wrong_object, rc.per_instruction["go to A"].episodes + rc.per_instruction["go to B"].episodes);
+}
+
+// The first-step guesses are scored per counted episode: right in all of them when each names the
+// truth's slot, in the even envs' share when only those do, and among the failures as well.
+TEST(Evaluate, ScoresTheFirstStepGuessOfEveryCountedEpisode) {
+  testing::ScriptedEnvBatch envs(7, 8);
+  envs.set_ground_truth();
+  std::vector<int> guess(7, -1);
+  bool only_even = false;
+  auto choose = [&](const std::vector<StepResult>& obs, std::vector<int>& actions) {
+    for (size_t e = 0; e < obs.size(); ++e) {
+      actions[e] = 0;  // always "left": right in the "turn left" episodes only
+      const int named = correct_slot_left_to_right(obs[e].info.truth);
+      guess[e] = only_even && e % 2 ? (named + 1) % 3 : named;
+    }
+  };
+  EvalResult all = run_episodes(envs, 500, 5, choose, {}, &guess);
+  EXPECT_EQ(all.target_head_correct, 500);
+  EXPECT_EQ(all.target_head_correct_in_failures, 500 - all.successes);
+  EXPECT_GT(500 - all.successes, 0);
+  only_even = true;
+  EvalResult even = run_episodes(envs, 500, 5, choose, {}, &guess);
+  EXPECT_EQ(even.target_head_correct, 72 + 72 + 71 + 71);  // envs 0, 2, 4, 6; the first three run 72
+  EXPECT_LT(even.target_head_correct_in_failures, all.target_head_correct_in_failures);
+  EXPECT_EQ(run_episodes(envs, 50, 5, choose).target_head_correct, -1);  // no guesses: not scored
+  EXPECT_NE(all.to_json().find("\"first_step_correct\": 500"), std::string::npos) << all.to_json();
+}
+
+// greedy_policy writes the head's slot at an episode's first step and keeps it through the others.
+TEST(Evaluate, GreedyPolicyKeepsTheHeadsFirstStepGuess) {
+  torch::manual_seed(3);
+  const Vocabulary vocab = Vocabulary::from_instructions(testing::ScriptedEnvBatch::instructions());
+  PolicyConfig pc;
+  pc.encoder = "conv";
+  pc.vocab_size = vocab.size();
+  pc.frame_height = pc.frame_width = 64;
+  pc.hidden = 32;
+  pc.gru_dim = 16;
+  pc.target_slots = 3;
+  auto net = make_policy(pc);
+  testing::ScriptedEnvBatch envs(4, 64, /*episode_steps=*/3);
+  envs.set_ground_truth();
+  std::vector<int> guess;
+  ActionChooser choose = greedy_policy(*net, vocab, nullptr, 4, &guess);
+  ASSERT_EQ(guess, std::vector<int>(4, -1));
+  std::vector<int> actions(4);
+  const std::vector<StepResult>* obs = &envs.reset(1);
+  choose(*obs, actions);
+  const std::vector<int> first = guess;
+  for (int g : first) EXPECT_TRUE(g >= 0 && g < 3) << g;
+  // A fresh state on the same first frames names the same slots.
+  InstructionTable table(&vocab);
+  auto ids = torch::empty({4}, torch::kInt64);
+  for (int64_t e = 0; e < 4; ++e) ids[e] = table.id((*obs)[e].observation.instruction);
+  torch::NoGradGuard ng;
+  const at::Tensor ins = net->embed_instructions(table.tokens(), table.lengths()).index_select(0, ids);
+  const at::Tensor named = net->step(policy_features(*obs, nullptr), ins, torch::zeros({4}, torch::kInt64),
+                                     net->initial_state(4))
+                               .target_logits.argmax(1);
+  for (int64_t e = 0; e < 4; ++e) EXPECT_EQ(first[e], named[e].item<int64_t>()) << e;
+  obs = &envs.step(actions);  // step 1 of 3: no new guesses
+  for (const StepResult& r : *obs) ASSERT_EQ(r.observation.step, 1);
+  choose(*obs, actions);
+  EXPECT_EQ(guess, first);
 }
 
 TEST(Evaluate, WilsonIntervalMatchesKnownValues) {

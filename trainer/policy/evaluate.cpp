@@ -11,6 +11,7 @@
 #include "trainer/encoder.h"
 #include "trainer/policy/observation.h"
 #include "trainer/policy/policy_net.h"
+#include "trainer/policy/scripted_agent.h"
 
 namespace langground::trainer {
 
@@ -45,6 +46,10 @@ std::string EvalResult::to_json() const {
                    {"mean_steps", mean_steps}, {"per_instruction", per},
                    {"wrong_nearest", wrong_nearest}, {"wrong_nearest_chance", wrong_nearest_chance},
                    {"confusions", confused}};
+  if (target_head_correct >= 0)
+    j["target_head"] = {{"first_step_correct", target_head_correct},
+                        {"first_step_accuracy", episodes ? static_cast<double>(target_head_correct) / episodes : 0.0},
+                        {"correct_in_failures", target_head_correct_in_failures}};
   if (!policy_fingerprint.empty()) {
     j["policy_fingerprint"] = policy_fingerprint;
     j["policy_env_steps"] = policy_env_steps;
@@ -91,7 +96,7 @@ void count_confusion(const GroundTruth& truth, int reached, EvalResult& r) {
 }  // namespace
 
 EvalResult run_episodes(EnvBatch& envs, int episodes, uint64_t seed, const ActionChooser& choose,
-                        const StepRecorder& record) {
+                        const StepRecorder& record, const std::vector<int>* first_step_guess) {
   if (episodes < 1) throw std::invalid_argument("evaluation needs at least 1 episode, got " + std::to_string(episodes));
   const size_t n = envs.size();
   if (n == 0) throw std::invalid_argument("evaluation needs at least 1 env, got an empty batch");
@@ -111,6 +116,7 @@ EvalResult run_episodes(EnvBatch& envs, int episodes, uint64_t seed, const Actio
     truth[e] = first.info.truth;
   };
   EvalResult r;
+  if (first_step_guess) r.target_head_correct = r.target_head_correct_in_failures = 0;
   double reward_sum = 0, step_sum = 0;
   std::vector<StepResult> before;
   const std::vector<StepResult>* obs = &envs.reset(seed);
@@ -137,6 +143,12 @@ EvalResult run_episodes(EnvBatch& envs, int episodes, uint64_t seed, const Actio
       score.wrong_object += wrong;
       score.timeouts += timeout;
       if (wrong) count_confusion(finished, s.info.reached_slot, r);
+      // The guess of this episode's first step: the next one's is made after this tally.
+      if (first_step_guess) {
+        const bool named = first_step_guess->at(e) == correct_slot_left_to_right(finished);
+        r.target_head_correct += named;
+        r.target_head_correct_in_failures += named && !s.info.success;
+      }
       ++r.episodes;
       r.successes += s.info.success;
       r.wrong_object += wrong;
@@ -155,7 +167,9 @@ EvalResult run_episodes(EnvBatch& envs, int episodes, uint64_t seed, const Actio
   return r;
 }
 
-ActionChooser greedy_policy(PolicyNet& net, const Vocabulary& vocab, const Encoder* encoder, size_t batch) {
+ActionChooser greedy_policy(PolicyNet& net, const Vocabulary& vocab, const Encoder* encoder, size_t batch,
+                            std::vector<int>* first_step_guess) {
+  if (first_step_guess) first_step_guess->assign(batch, -1);
   struct State {
     InstructionTable table;
     RecurrentState rec;
@@ -163,7 +177,7 @@ ActionChooser greedy_policy(PolicyNet& net, const Vocabulary& vocab, const Encod
     std::vector<int> last_step;
   };
   auto st = std::make_shared<State>(State{InstructionTable(&vocab), net.initial_state(batch), {}, std::vector<int>(batch, -1)});
-  return [&net, encoder, st](const std::vector<StepResult>& obs, std::vector<int>& actions) {
+  return [&net, encoder, st, first_step_guess](const std::vector<StepResult>& obs, std::vector<int>& actions) {
     torch::NoGradGuard ng;
     const int64_t E = static_cast<int64_t>(obs.size());
     auto ids = torch::empty({E}, torch::kInt64), steps = torch::empty({E}, torch::kInt64);
@@ -181,6 +195,11 @@ ActionChooser greedy_policy(PolicyNet& net, const Vocabulary& vocab, const Encod
     st->rec = out.next;
     auto best = out.logits.argmax(1);
     for (int64_t e = 0; e < E; ++e) actions[e] = static_cast<int>(best[e].item<int64_t>());
+    if (first_step_guess && out.target_logits.defined()) {
+      auto named = out.target_logits.argmax(1);
+      for (int64_t e = 0; e < E; ++e)
+        if (obs[e].observation.step == 0) (*first_step_guess)[e] = static_cast<int>(named[e].item<int64_t>());
+    }
   };
 }
 

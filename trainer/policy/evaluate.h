@@ -42,6 +42,10 @@ struct EvalResult {
   // trained; empty and -1 for the oracle. Written to the JSON when set.
   std::string policy_fingerprint;
   int64_t policy_env_steps = -1;
+  // A policy with a target head (PolicyConfig::target_slots): how many counted episodes its head
+  // named the correct slot at their first step, in all and among the failures. A failure whose
+  // head was right is one the network told apart and the actor still missed. -1: no head.
+  int target_head_correct = -1, target_head_correct_in_failures = -1;
   // What was evaluated on (report checks a result against the run and its file name); written
   // to the JSON when `difficulty` is set.
   std::string difficulty, split, scenario;
@@ -59,11 +63,16 @@ using ActionChooser = std::function<void(const std::vector<StepResult>& obs, std
 // Runs `episodes` episodes split evenly over the batch's envs (so short episodes are not
 // over-counted) and tallies them. `record` (may be empty) sees every step of env 0 for videos.
 using StepRecorder = std::function<void(const StepResult& before, int action, const StepResult& after)>;
+// `first_step_guess` (may be null): per env, the slot its running episode's first step named (the
+// target head's guess, written by greedy_policy), scored against the episode's ground truth.
 EvalResult run_episodes(EnvBatch& envs, int episodes, uint64_t seed, const ActionChooser& choose,
-                        const StepRecorder& record = {});
+                        const StepRecorder& record = {}, const std::vector<int>* first_step_guess = nullptr);
 
-// The greedy (argmax) policy of `net` as an ActionChooser; keeps its own recurrent state.
-ActionChooser greedy_policy(PolicyNet& net, const Vocabulary& vocab, const Encoder* encoder, size_t batch);
+// The greedy (argmax) policy of `net` as an ActionChooser; keeps its own recurrent state. With
+// `first_step_guess` and a net with a target head, it writes there, for each env at an episode's
+// first step, the slot the head names (resized to `batch`).
+ActionChooser greedy_policy(PolicyNet& net, const Vocabulary& vocab, const Encoder* encoder, size_t batch,
+                            std::vector<int>* first_step_guess = nullptr);
 
 // Writes episode videos (instruction and step reward drawn on upscaled frames) to
 // DIR/episode_<k>.avi (MJPG), at most `max_episodes` episodes.

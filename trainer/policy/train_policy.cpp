@@ -234,6 +234,8 @@ EvalResult evaluate_policy(Client& client, const EvalOptions& o) {
   std::shared_ptr<const Encoder> encoder;
   int width = 300, height = 168;
   ActionChooser choose;
+  std::vector<int> first_step_guess;  // a target head's, per env
+  bool scores_head = false;
   auto in_range = [](const char* flag, int v, int lo, int hi) {
     if (v < lo || v > hi)
       throw std::invalid_argument(std::string(flag) + " " + std::to_string(v) + ": must be in [" + std::to_string(lo) +
@@ -266,7 +268,9 @@ EvalResult evaluate_policy(Client& client, const EvalOptions& o) {
       height = static_cast<int>(encoder->config().height);
     }
     bundle.net->eval();
-    choose = greedy_policy(*bundle.net, bundle.vocab, encoder.get(), static_cast<size_t>(o.envs));
+    scores_head = bundle.net->config().target_slots > 0;
+    choose = greedy_policy(*bundle.net, bundle.vocab, encoder.get(), static_cast<size_t>(o.envs),
+                           scores_head ? &first_step_guess : nullptr);
   } else {
     throw std::invalid_argument("--agent " + o.agent + ": expected policy or oracle");
   }
@@ -286,7 +290,7 @@ EvalResult evaluate_policy(Client& client, const EvalOptions& o) {
     videos = std::make_unique<VideoRecorder>(o.video_dir, o.videos);
     record = [&](const StepResult& b, int a, const StepResult& after) { (*videos)(b, a, after); };
   }
-  EvalResult r = run_episodes(envs, o.episodes, seed, choose, record);
+  EvalResult r = run_episodes(envs, o.episodes, seed, choose, record, scores_head ? &first_step_guess : nullptr);
   if (!policy_fingerprint.empty()) {
     r.policy_fingerprint = policy_fingerprint;
     r.policy_env_steps = bundle.counters.env_steps;
@@ -315,6 +319,10 @@ std::string describe(const EvalResult& r, const std::string& title, int lines) {
     << fixed3(r.ci_high) << "] over " << r.episodes << " episodes, mean reward " << fixed3(r.mean_reward)
     << ", mean length " << fixed3(r.mean_steps) << " steps; failures: " << r.wrong_object
     << " wrong object, " << r.timeouts << " out of time\n";
+  if (r.target_head_correct >= 0)
+    m << "target head: named the correct slot at the first step in " << r.target_head_correct << " of " << r.episodes
+      << " episodes (" << fixed3(static_cast<double>(r.target_head_correct) / std::max(1, r.episodes)) << "), in "
+      << r.target_head_correct_in_failures << " of the " << r.episodes - r.successes << " failures\n";
   std::vector<std::pair<double, std::string>> worst;
   for (const auto& [text, s] : r.per_instruction)
     worst.push_back({static_cast<double>(s.successes) / std::max(1, s.episodes), text});
