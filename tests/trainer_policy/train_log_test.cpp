@@ -99,7 +99,8 @@ TEST(A3CConfigTest, RecordsEverySettingAndNamesABadOne) {
   EXPECT_EQ(j.at("envs_per_worker"), c.envs_per_worker);
   EXPECT_DOUBLE_EQ(j.at("tau").get<double>(), c.tau);
   EXPECT_EQ(j.at("update_order"), "arrival");
-  EXPECT_EQ(j.size(), 18u);
+  EXPECT_DOUBLE_EQ(j.at("target_coef").get<double>(), 0.0);
+  EXPECT_EQ(j.size(), 19u);
   c.threads_per_worker = -2;
   try {
     c.validate();
