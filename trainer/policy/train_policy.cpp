@@ -5,6 +5,7 @@
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <sstream>
 #include <thread>
 
@@ -38,6 +39,14 @@ std::string derived_label(const std::string& encoder, const std::string& ckpt) {
   m << (encoder == "vae" ? "VAE" : "beta-DRAW") << ", beta = " << p.beta;
   if (p.kl_capacity > 0) m << ", KL capacity " << p.kl_capacity << " nats";
   return m.str();
+}
+
+// The config of the checkpoint a run resumes (its own policy.pt), else of the one it starts from
+// (--init-policy); none when neither exists yet.
+std::optional<PolicyConfig> prior_policy_config(const TrainPolicyOptions& o) {
+  for (const std::string& from : {o.out_dir + "/policy.pt", o.init_policy})
+    if (!from.empty() && std::filesystem::exists(from)) return load_policy_checkpoint(from).net->config();
+  return std::nullopt;
 }
 
 // What an eval result already at `path` covers: its episodes (0 when there is none or it cannot be
@@ -140,31 +149,21 @@ bool train_policy(Client& client, const TrainPolicyOptions& o) {
     height = static_cast<int>(encoder->config().height);
     bundle.encoder_checkpoint = o.encoder_checkpoint;
   }
+  // The checkpoint this run resumes, else the one it starts from: its architecture is kept where
+  // this run does not set it, so its weights fit.
+  const std::optional<PolicyConfig> prior = prior_policy_config(o);
+  const EnvOptions train_envs = env_options(o.scenario, o.difficulty, "train", width, height, o.seed, o.living_reward);
   if (!pc.uses_latent()) {
     // The conv policy's time embedding has a row per step of the scenario's episodes (30 in the
     // benchmark; an edited scenario may run longer), the longest on any server the workers' envs
-    // may land on. A checkpoint this run resumes or starts from keeps its own when that covers the
-    // scenario's (rows past the limit go unused); one that does not is refused when it is loaded.
-    const int64_t scenario_steps = scenario_max_steps(
-        client, env_options(o.scenario, o.difficulty, "train", width, height, o.seed, o.living_reward));
-    pc.max_steps = scenario_steps;
-    for (const std::string& from : {o.out_dir + "/policy.pt", o.init_policy})
-      if (!from.empty() && std::filesystem::exists(from)) {
-        const int64_t theirs = load_policy_checkpoint(from).net->config().max_steps;
-        if (theirs >= scenario_steps) pc.max_steps = theirs;
-        break;
-      }
+    // may land on. A prior checkpoint keeps its own when that covers the scenario's (rows past the
+    // limit go unused); one that does not is refused when it is loaded.
+    const int64_t scenario_steps = scenario_max_steps(client, train_envs);
+    pc.max_steps = prior && prior->max_steps >= scenario_steps ? prior->max_steps : scenario_steps;
   }
-  // The target head: sized to the scenario's layouts when this run trains it; else kept from the
-  // checkpoint the run resumes (or starts from) when that has one, so its architecture matches.
-  for (const std::string& from : {o.out_dir + "/policy.pt", o.init_policy})
-    if (!from.empty() && std::filesystem::exists(from)) {
-      pc.target_slots = load_policy_checkpoint(from).net->config().target_slots;
-      break;
-    }
-  if (o.target_coef > 0)
-    pc.target_slots = scenario_object_slots(
-        client, env_options(o.scenario, o.difficulty, "train", width, height, o.seed, o.living_reward));
+  // The target head: sized to the scenario's layouts when this run trains it, else the prior's.
+  if (prior) pc.target_slots = prior->target_slots;
+  if (o.target_coef > 0) pc.target_slots = scenario_object_slots(client, train_envs);
   torch::manual_seed(o.seed);  // LibTorch's initialisers draw from its default generator: --seed sets them
   bundle.net = make_policy(pc);
   int64_t init_steps = 0;
