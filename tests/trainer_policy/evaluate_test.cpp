@@ -1,5 +1,6 @@
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <map>
 #include <random>
 #include <string>
@@ -211,10 +212,11 @@ TEST(Evaluate, GreedyPolicyKeepsTheHeadsFirstStepGuess) {
                                      net->initial_state(4))
                                .target_logits.argmax(1);
   for (int64_t e = 0; e < 4; ++e) EXPECT_EQ(first[e], named[e].item<int64_t>()) << e;
-  obs = &envs.step(actions);  // step 1 of 3: no new guesses
+  obs = &envs.step(actions);  // step 1 of 3: no new guesses, so a planted value stays
   for (const StepResult& r : *obs) ASSERT_EQ(r.observation.step, 1);
+  std::fill(guess.begin(), guess.end(), -7);
   choose(*obs, actions);
-  EXPECT_EQ(guess, first);
+  EXPECT_EQ(guess, std::vector<int>(4, -7));
 }
 
 TEST(Evaluate, WilsonIntervalMatchesKnownValues) {

@@ -269,6 +269,72 @@ TEST(TrainPolicySdk, TheTargetHeadIsSizedToTheLayoutAndKeptOnResume) {
   ASSERT_TRUE(train_policy(*client, o));
   EXPECT_EQ(load_policy_checkpoint(o.out_dir + "/policy.pt").net->config().target_slots, 5);
   EXPECT_EQ(load_policy_checkpoint(o.out_dir + "/policy.pt").counters.env_steps, 80);
+  // A run without a head cannot gain one on a resume: refused with the way to do it, before the
+  // run's checkpoint is touched.
+  TrainPolicyOptions plain = tiny_conv_run(tmp.path + "/conv-plain", 1);
+  plain.total_steps = 40;
+  ASSERT_TRUE(train_policy(*client, plain));
+  plain.total_steps = 80;
+  plain.target_coef = 0.5;
+  try {
+    train_policy(*client, plain);
+    ADD_FAILURE() << "a resume added a target head";
+  } catch (const std::invalid_argument& err) {
+    EXPECT_NE(std::string(err.what()).find("has no target head, and a resume cannot add one; start a new --out with "
+                                           "--init-policy " + plain.out_dir + "/policy.pt"),
+              std::string::npos)
+        << err.what();
+  }
+  EXPECT_EQ(load_policy_checkpoint(plain.out_dir + "/policy.pt").counters.env_steps, 40);
+}
+
+// Layouts of another size than the head's: a layout of one object has nothing for a head to tell
+// apart (refused, naming the flag), and a five-slot head evaluated on three-object layouts is not
+// scored (its slots do not number those objects), while the policy itself still is.
+TEST(TrainPolicySdk, TheTargetHeadNeedsLayoutsOfItsSize) {
+  testing::TempDir tmp;
+  EmbeddedServerOptions so;
+  so.domain = ::langground::testing::private_domain();
+  so.workers = 2;
+  so.allow_edit = true;
+  EmbeddedServer editable(so);
+  ClientOptions co;
+  co.domain = so.domain;
+  Client editor(co);
+  editor.wait_for_servers(1, std::chrono::seconds(20));
+  editor.create_scenario("one-object");
+  editor.set_scenario("one-object", {{"layouts.easy.object_count", "1"}, {"layouts.easy.slot_y", "[512]"}});
+  editor.create_scenario("three-objects");
+  editor.set_scenario("three-objects",
+                      {{"layouts.easy.object_count", "3"}, {"layouts.easy.slot_y", "[448, 512, 576]"}});
+  TrainPolicyOptions lone = tiny_conv_run(tmp.path + "/one-object", 1);
+  lone.scenario = "one-object";
+  lone.total_steps = 40;
+  lone.target_coef = 0.5;
+  try {
+    train_policy(editor, lone);
+    ADD_FAILURE() << "a target head was trained on one-object layouts";
+  } catch (const std::invalid_argument& err) {
+    EXPECT_NE(std::string(err.what()).find("--target-coef: the scenario 'one-object' (easy) lays out 1 object(s); "
+                                           "a target head needs at least 2"),
+              std::string::npos)
+        << err.what();
+  }
+  EXPECT_FALSE(std::filesystem::exists(lone.out_dir + "/policy.pt"));
+
+  TrainPolicyOptions o = tiny_conv_run(tmp.path + "/five", 1);
+  o.total_steps = 40;
+  o.target_coef = 0.5;
+  ASSERT_TRUE(train_policy(editor, o));
+  EvalOptions e;
+  e.policy = o.out_dir + "/policy.pt";
+  e.episodes = 4;
+  e.envs = 2;
+  EXPECT_GE(evaluate_policy(editor, e).target_head_correct, 0);  // the benchmark's five: scored
+  e.scenario = "three-objects";
+  const EvalResult three = evaluate_policy(editor, e);
+  EXPECT_EQ(three.episodes, 4);
+  EXPECT_EQ(three.target_head_correct, -1);
 }
 
 // eval reads a latent policy's frames through the encoder checkpoint it names; one of another

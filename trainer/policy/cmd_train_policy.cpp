@@ -43,7 +43,8 @@ int cmd_train_policy(int argc, char** argv) {
             "")
       .flag("target-coef", "C",
             "weight of a supervised head that names, at every step, where the instruction's object stands "
-            "among the layout's objects (ground truth, training only); 0: plain A3C",
+            "among the layout's objects (ground truth, training only; its gradient shares the norm clip, "
+            "so large values shrink the policy's step); 0: plain A3C; at most 100",
             "0")
       .flag("init-policy", "CKPT", "start from this policy.pt's weights (fresh optimizer and step counters)", "")
       .flag("log-every", "SECONDS", "progress line and CSV row interval", "5");

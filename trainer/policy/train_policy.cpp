@@ -49,6 +49,26 @@ std::optional<PolicyConfig> prior_policy_config(const TrainPolicyOptions& o) {
   return std::nullopt;
 }
 
+// The target head's size for a run that trains it (--target-coef > 0): one slot per object of the
+// scenario's layouts. Refused, naming the flag, where that cannot work: a layout of fewer than two
+// objects (nothing to tell apart), or a resume whose policy has no head (--init-policy into a new
+// --out adds one) or one of another size (its weights would not fit).
+int target_head_slots(Client& client, const EnvOptions& envs, const TrainPolicyOptions& o,
+                      const std::optional<PolicyConfig>& prior) {
+  const int slots = scenario_object_slots(client, envs);
+  if (slots < 2)
+    throw std::invalid_argument("--target-coef: the scenario '" + o.scenario + "' (" + o.difficulty + ") lays out " +
+                                std::to_string(slots) + " object(s); a target head needs at least 2");
+  const bool resumes = std::filesystem::exists(o.out_dir + "/policy.pt");
+  if (!resumes || !prior || prior->target_slots == slots) return slots;
+  const std::string run = "--target-coef: the run in '" + o.out_dir + "' (resumed) has ";
+  if (prior->target_slots == 0)
+    throw std::invalid_argument(run + "no target head, and a resume cannot add one; start a new --out with " +
+                                "--init-policy " + o.out_dir + "/policy.pt");
+  throw std::invalid_argument(run + "a target head of " + std::to_string(prior->target_slots) +
+                              " slots, but the scenario's layouts have " + std::to_string(slots) + " objects");
+}
+
 // What an eval result already at `path` covers: its episodes (0 when there is none or it cannot be
 // read) and the checkpoint it evaluated (empty when it does not say).
 struct RecordedResult {
@@ -163,7 +183,7 @@ bool train_policy(Client& client, const TrainPolicyOptions& o) {
   }
   // The target head: sized to the scenario's layouts when this run trains it, else the prior's.
   if (prior) pc.target_slots = prior->target_slots;
-  if (o.target_coef > 0) pc.target_slots = scenario_object_slots(client, train_envs);
+  if (o.target_coef > 0) pc.target_slots = target_head_slots(client, train_envs, o, prior);
   torch::manual_seed(o.seed);  // LibTorch's initialisers draw from its default generator: --seed sets them
   bundle.net = make_policy(pc);
   int64_t init_steps = 0;
@@ -277,7 +297,17 @@ EvalResult evaluate_policy(Client& client, const EvalOptions& o) {
   // place the correct object in the same slots episode by episode.
   const uint64_t seed = o.split == "test" ? o.seed ^ 0x9E3779B97F4A7C15ull : o.seed;
   if (!o.out.empty()) ensure_output_file_dir(o.out, "evaluation result");  // before the episodes, not after
-  SdkEnvBatch envs(client, o.envs, env_options(o.scenario, o.difficulty, o.split, width, height, seed, 0.0));
+  const EnvOptions eval_envs = env_options(o.scenario, o.difficulty, o.split, width, height, seed, 0.0);
+  // A head trained on layouts of another size names slots these layouts do not number alike (asked
+  // of one env before the batch's, so a server with room for just the batch still takes it).
+  if (scores_head) {
+    const int slots = scenario_object_slots(client, eval_envs), head = bundle.net->config().target_slots;
+    if (slots != head) {
+      std::printf("eval: the target head names %d slots and these layouts have %d objects: not scored\n", head, slots);
+      scores_head = false;
+    }
+  }
+  SdkEnvBatch envs(client, o.envs, eval_envs);
   if (bundle.net && !bundle.net->config().uses_latent() && envs.max_steps() > bundle.net->config().max_steps)
     throw std::invalid_argument("policy " + o.policy + " has a time embedding for episodes of " +
                                 std::to_string(bundle.net->config().max_steps) + " steps; the scenario '" + o.scenario +
