@@ -730,21 +730,25 @@ TEST(A3C, AWorkerFailureKeepsTheUpdatesAppliedBeforeIt) {
 }
 
 // The target head learns from its own loss alone: the env's rewards say nothing about it, and
-// the greedy policy never reads it. With replays, each pass learns it again from the labels kept.
+// the greedy policy never reads it. With replays, each pass learns it again from the labels kept:
+// 20 rollouts teach it with one replay each, and not without (so the replays' loss is what did).
 TEST(A3C, TheTargetHeadLearnsTheSlotTheGroundTruthNames) {
-  for (int epochs : {1, 2}) {
+  auto trained_accuracy = [](int rollouts, int epochs) {
     PolicyBundle b = fresh_bundle(11, 3);
-    const double before = target_head_accuracy(b);
-    A3CConfig cfg = small_config(epochs == 1 ? 200 : 100, "");
+    A3CConfig cfg = small_config(rollouts, "");
     cfg.lr = 3e-3;
     cfg.target_coef = 1.0;
     cfg.rollout_epochs = epochs;
     A3CTrainer trainer(cfg, b, nullptr);
     trainer.train(scripted_envs_with_truth());
     PolicyBundle trained = trainer.bundle();
-    EXPECT_LT(before, 0.7);
-    EXPECT_GT(target_head_accuracy(trained), 0.95) << "rollout_epochs " << epochs << ", before " << before;
-  }
+    return target_head_accuracy(trained);
+  };
+  PolicyBundle untrained = fresh_bundle(11, 3);
+  EXPECT_LT(target_head_accuracy(untrained), 0.7);
+  EXPECT_GT(trained_accuracy(200, 1), 0.95);
+  EXPECT_LT(trained_accuracy(20, 1), 0.7);
+  EXPECT_GT(trained_accuracy(20, 2), 0.95);
 }
 
 TEST(A3C, TheTargetHeadNeedsAHeadAndGroundTruth) {
