@@ -36,6 +36,27 @@ nlohmann::json read_json(const std::string& path) {
   return nlohmann::json::parse(s.str());
 }
 
+// A server on a private loopback domain that takes scenario edits (the trainer's embedded one
+// serves its scenarios read-only), with a client that has found it.
+EmbeddedServerOptions editable_server_options() {
+  EmbeddedServerOptions so;
+  so.domain = ::langground::testing::private_domain();
+  so.workers = 2;
+  so.allow_edit = true;
+  return so;
+}
+ClientOptions client_on(int domain) {
+  ClientOptions co;
+  co.domain = domain;
+  return co;
+}
+struct EditableServer {
+  EmbeddedServerOptions options = editable_server_options();
+  EmbeddedServer server{options};
+  Client client{client_on(options.domain)};
+  EditableServer() { client.wait_for_servers(1, std::chrono::seconds(20)); }
+};
+
 // An A3C-GA run on Easy small enough for a test: 2 envs per worker, one thread each.
 TrainPolicyOptions tiny_conv_run(const std::string& out_dir, int workers) {
   TrainPolicyOptions o;
@@ -207,15 +228,8 @@ TEST(TrainPolicySdk, TrainsResumesAndEvaluatesThroughTheSdk) {
   // steps, 40 on a scenario edited to run longer, where the 30-step policy is not evaluated. The
   // edit needs a server that takes them (the trainer's embedded one serves its scenarios read-only).
   EXPECT_EQ(read_json(o.out_dir + "/config.json").at("policy").at("max_steps"), 30);
-  EmbeddedServerOptions so;
-  so.domain = ::langground::testing::private_domain();
-  so.workers = 2;
-  so.allow_edit = true;
-  EmbeddedServer editable(so);
-  ClientOptions co;
-  co.domain = so.domain;
-  Client editor(co);
-  editor.wait_for_servers(1, std::chrono::seconds(20));
+  EditableServer editable;
+  Client& editor = editable.client;
   editor.create_scenario("long-episodes");
   editor.set_scenario("long-episodes", {{"episode.max_steps", "40"}});
   e.split = "train";
@@ -232,7 +246,7 @@ TEST(TrainPolicySdk, TrainsResumesAndEvaluatesThroughTheSdk) {
   // A second server whose own edit of the scenario runs 50 steps: the workers' envs spread over
   // both, so the embedding covers the longer. It has the less room, so the server an env goes to
   // by default (the one with the most) is the 40-step one.
-  EmbeddedServerOptions smaller = so;
+  EmbeddedServerOptions smaller = editable.options;
   smaller.max_envs = 16;
   EmbeddedServer other(smaller);
   editor.wait_for_servers(2, std::chrono::seconds(20));
@@ -293,15 +307,8 @@ TEST(TrainPolicySdk, TheTargetHeadIsSizedToTheLayoutAndKeptOnResume) {
 // scored (its slots do not number those objects), while the policy itself still is.
 TEST(TrainPolicySdk, TheTargetHeadNeedsLayoutsOfItsSize) {
   testing::TempDir tmp;
-  EmbeddedServerOptions so;
-  so.domain = ::langground::testing::private_domain();
-  so.workers = 2;
-  so.allow_edit = true;
-  EmbeddedServer editable(so);
-  ClientOptions co;
-  co.domain = so.domain;
-  Client editor(co);
-  editor.wait_for_servers(1, std::chrono::seconds(20));
+  EditableServer editable;
+  Client& editor = editable.client;
   editor.create_scenario("one-object");
   editor.set_scenario("one-object", {{"layouts.easy.object_count", "1"}, {"layouts.easy.slot_y", "[512]"}});
   editor.create_scenario("three-objects");
