@@ -41,11 +41,17 @@ std::string derived_label(const std::string& encoder, const std::string& ckpt) {
   return m.str();
 }
 
-// The config of the checkpoint a run resumes (its own policy.pt), else of the one it starts from
-// (--init-policy); none when neither exists yet.
-std::optional<PolicyConfig> prior_policy_config(const TrainPolicyOptions& o) {
-  for (const std::string& from : {o.out_dir + "/policy.pt", o.init_policy})
-    if (!from.empty() && std::filesystem::exists(from)) return load_policy_checkpoint(from).net->config();
+// The checkpoint a run resumes (its own policy.pt), else the one it starts from (--init-policy):
+// its config, and which of the two it is. None when neither exists yet.
+struct PriorPolicy {
+  PolicyConfig config;
+  bool resumed = false;
+};
+std::optional<PriorPolicy> prior_policy(const TrainPolicyOptions& o) {
+  const std::string own = o.out_dir + "/policy.pt";
+  if (std::filesystem::exists(own)) return PriorPolicy{load_policy_checkpoint(own).net->config(), true};
+  if (!o.init_policy.empty() && std::filesystem::exists(o.init_policy))
+    return PriorPolicy{load_policy_checkpoint(o.init_policy).net->config(), false};
   return std::nullopt;
 }
 
@@ -54,18 +60,17 @@ std::optional<PolicyConfig> prior_policy_config(const TrainPolicyOptions& o) {
 // objects (nothing to tell apart), or a resume whose policy has no head (--init-policy into a new
 // --out adds one) or one of another size (its weights would not fit).
 int target_head_slots(Client& client, const EnvOptions& envs, const TrainPolicyOptions& o,
-                      const std::optional<PolicyConfig>& prior) {
+                      const std::optional<PriorPolicy>& prior) {
   const int slots = scenario_object_slots(client, envs);
   if (slots < 2)
     throw std::invalid_argument("--target-coef: the scenario '" + o.scenario + "' (" + o.difficulty + ") lays out " +
                                 std::to_string(slots) + " object(s); a target head needs at least 2");
-  const bool resumes = std::filesystem::exists(o.out_dir + "/policy.pt");
-  if (!resumes || !prior || prior->target_slots == slots) return slots;
+  if (!prior || !prior->resumed || prior->config.target_slots == slots) return slots;
   const std::string run = "--target-coef: the run in '" + o.out_dir + "' (resumed) has ";
-  if (prior->target_slots == 0)
+  if (prior->config.target_slots == 0)
     throw std::invalid_argument(run + "no target head, and a resume cannot add one; start a new --out with " +
                                 "--init-policy " + o.out_dir + "/policy.pt");
-  throw std::invalid_argument(run + "a target head of " + std::to_string(prior->target_slots) +
+  throw std::invalid_argument(run + "a target head of " + std::to_string(prior->config.target_slots) +
                               " slots, but the scenario's layouts have " + std::to_string(slots) + " objects");
 }
 
@@ -171,7 +176,7 @@ bool train_policy(Client& client, const TrainPolicyOptions& o) {
   }
   // The checkpoint this run resumes, else the one it starts from: its architecture is kept where
   // this run does not set it, so its weights fit.
-  const std::optional<PolicyConfig> prior = prior_policy_config(o);
+  const std::optional<PriorPolicy> prior = prior_policy(o);
   const EnvOptions train_envs = env_options(o.scenario, o.difficulty, "train", width, height, o.seed, o.living_reward);
   if (!pc.uses_latent()) {
     // The conv policy's time embedding has a row per step of the scenario's episodes (30 in the
@@ -179,10 +184,10 @@ bool train_policy(Client& client, const TrainPolicyOptions& o) {
     // may land on. A prior checkpoint keeps its own when that covers the scenario's (rows past the
     // limit go unused); one that does not is refused when it is loaded.
     const int64_t scenario_steps = scenario_max_steps(client, train_envs);
-    pc.max_steps = prior && prior->max_steps >= scenario_steps ? prior->max_steps : scenario_steps;
+    pc.max_steps = prior && prior->config.max_steps >= scenario_steps ? prior->config.max_steps : scenario_steps;
   }
   // The target head: sized to the scenario's layouts when this run trains it, else the prior's.
-  if (prior) pc.target_slots = prior->target_slots;
+  if (prior) pc.target_slots = prior->config.target_slots;
   if (o.target_coef > 0) pc.target_slots = target_head_slots(client, train_envs, o, prior);
   torch::manual_seed(o.seed);  // LibTorch's initialisers draw from its default generator: --seed sets them
   bundle.net = make_policy(pc);
